@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..config.loader import parse_model
+from .profile import OperatingProfile, min_speed_bound, speed_history
+from .tachometer import Tachometer
 
 #: samples per channel and record: 2**24 = 655 s at 25.6 kHz, 64 MiB of float32 per channel
 MAX_SAMPLES = 2**24
@@ -24,6 +28,7 @@ class SignalSettings(BaseModel):
     noise_g: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
     snr_db: Annotated[float, Field(allow_inf_nan=False)] | None = None
     units: Annotated[str, Field(pattern="^(m/s\\^2|g)$")] = "m/s^2"
+    tachometers: tuple[Tachometer, ...] = (Tachometer(),)
 
     @model_validator(mode="after")
     def _one_noise(self):
@@ -31,6 +36,9 @@ class SignalSettings(BaseModel):
             raise ValueError("give noise_g or snr_db, not both")
         if self.n_samples < 2:
             raise ValueError("fs_hz * duration_s must give at least 2 samples")
+        names = [t.name for t in self.tachometers]
+        if len(set(names)) != len(names):
+            raise ValueError(f"tachometer names must differ, got {names}")
         if self.n_samples > MAX_SAMPLES:
             raise ValueError(
                 f"fs_hz * duration_s gives {self.n_samples} samples per channel, "
@@ -57,7 +65,10 @@ class Case(BaseModel):
     wear_severity : float
         0 normal, 1 the paper's worn pattern; up to the config's ``max_wear_severity``.
     seed : int
-        Seeds the measurement noise (per channel).
+        Seeds the measurement noise (per channel), the random speed fluctuation and the trigger
+        jitter (separate streams).
+    profile : OperatingProfile
+        Speed and torque variation within the record (default constant).
     signal : SignalSettings
     """
 
@@ -68,7 +79,28 @@ class Case(BaseModel):
     n_planets: Annotated[int, Field(ge=1)] = 4
     wear_severity: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
     seed: Annotated[int, Field(ge=0)] = 0
+    profile: OperatingProfile = OperatingProfile()
     signal: SignalSettings = SignalSettings()
+
+    @model_validator(mode="after")
+    def _speed_stays_positive(self):
+        history = self.speed_history()
+        if min_speed_bound(history) > 0:
+            return self
+        t = np.arange(self.signal.n_samples) / self.signal.fs_hz
+        low = float(history.speed(t).min())
+        if low <= 0:
+            raise ValueError(
+                f"the speed profile takes the input speed to {low * 60 / (2 * np.pi):.4g} rpm; "
+                "it must stay above 0 (lower profile.speed_fluctuation_pct)"
+            )
+        return self
+
+    def speed_history(self):
+        """The input speed w(t) of the record (:class:`~cbmsynth.signals.profile.SpeedHistory`)."""
+        return speed_history(
+            self.input_speed_rpm, self.profile, self.signal.duration_s, self.seed
+        )
 
     @classmethod
     def from_dict(cls, data: dict) -> Case:
