@@ -200,6 +200,47 @@ def campbell_cmd(config, planets, speeds, max_freq, plot, as_json):
     )
 
 
+def _fluctuation(text: str) -> tuple[float, float | None]:
+    """``PCT[@HZ]`` -> (pct, hz or None)."""
+    pct, _, hz = str(text).partition("@")
+    try:
+        return float(pct), (float(hz) if hz else None)
+    except ValueError:
+        raise InputError("--speed-fluctuation", "expected PCT or PCT@HZ, e.g. 0.5@2",
+                         text) from None
+
+
+def _ramp(text: str) -> tuple[float, float]:
+    """``ramp:A:B`` -> (A, B) rpm."""
+    parts = str(text).split(":")
+    try:
+        if len(parts) != 3 or parts[0] != "ramp":
+            raise ValueError
+        return float(parts[1]), float(parts[2])
+    except ValueError:
+        raise InputError("--profile", "expected ramp:A:B (rpm from, rpm to)", text) from None
+
+
+def _tachometers(specs, jitter: float) -> list[dict]:
+    """``--tacho SHAFT[:PPR]`` options -> tachometer settings (default: one 1/rev on A)."""
+    if not specs:
+        specs = ("A:1",)
+    if any(s.lower() == "none" for s in specs):
+        if len(specs) > 1:
+            raise InputError("--tacho", "'none' cannot be combined with tachometers", specs)
+        return []
+    out = []
+    for text in specs:
+        shaft, _, ppr = text.partition(":")
+        try:
+            pulses = int(ppr) if ppr else 1
+        except ValueError:
+            raise InputError("--tacho", "expected SHAFT or SHAFT:PPR, e.g. A:1", text) from None
+        out.append({"name": f"tacho_{shaft}" if pulses == 1 else f"tacho_{shaft}_{pulses}",
+                    "shaft": shaft, "pulses_per_rev": pulses, "jitter_s": jitter})
+    return out
+
+
 @main.command("simulate")
 @config_option
 @click.option(
@@ -209,9 +250,37 @@ def campbell_cmd(config, planets, speeds, max_freq, plot, as_json):
     show_default=True,
     help="wear severity (0 normal, 1 the paper's worn pattern)",
 )
-@click.option("--speed", type=float, default=6060.0, show_default=True, help="input speed, rpm")
+@click.option("--speed", type=float, default=None, help="input speed, rpm  [default: 6060]")
 @click.option("--torque", type=float, default=350.1, show_default=True, help="input torque, N m")
 @click.option("--planets", type=int, default=None, help="number of planets (default: the config's)")
+@click.option(
+    "--speed-fluctuation",
+    default=None,
+    metavar="PCT[@HZ]",
+    help="speed fluctuation: peak % of a sine at HZ (default 2 Hz), or with --random rms % "
+    "in a band up to HZ",
+)
+@click.option("--random", "random_fluctuation", is_flag=True,
+              help="band-limited random speed fluctuation instead of a sine")
+@click.option(
+    "--torque-fluctuation",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="PCT",
+    help="torque ripple at the main rotor's blade-passage order, peak %",
+)
+@click.option("--profile", "ramp", default=None, metavar="ramp:A:B",
+              help="linear speed ramp from A to B rpm over the record")
+@click.option(
+    "--tacho",
+    multiple=True,
+    metavar="SHAFT[:PPR]",
+    help="tachometer on SHAFT with PPR pulses per rev (repeatable; 'none' for no tachometer) "
+    "[default: A:1]",
+)
+@click.option("--tacho-jitter", type=float, default=0.0, show_default=True,
+              help="tachometer trigger timing jitter, rms, s")
 @click.option("--duration", type=float, default=1.0, show_default=True, help="record length, s")
 @click.option("--fs", type=float, default=25600.0, show_default=True, help="sampling rate, Hz")
 @click.option("--noise", type=float, default=0.0, show_default=True, help="noise rms, g")
@@ -224,7 +293,7 @@ def campbell_cmd(config, planets, speeds, max_freq, plot, as_json):
     "--plot",
     type=click.Path(dir_okay=False),
     default=None,
-    help="PNG: 0.05 s of the first channel and its spectrum to 10 kHz",
+    help="PNG: the first channel (0.05 s, spectrum in dB, spectrogram) and the tachometer",
 )
 @_user_errors
 def simulate_cmd(
@@ -233,6 +302,12 @@ def simulate_cmd(
     speed,
     torque,
     planets,
+    speed_fluctuation,
+    random_fluctuation,
+    torque_fluctuation,
+    ramp,
+    tacho,
+    tacho_jitter,
     duration,
     fs,
     noise,
@@ -253,19 +328,36 @@ def simulate_cmd(
     if planets is None:
         planets = cfg.planetary[0].n_planets if cfg.planetary else 1
     names = tuple(c.strip() for c in channels.split(",")) if channels else None
+    profile = {"torque_fluctuation_pct": torque_fluctuation}
+    if speed_fluctuation is not None:
+        pct, hz = _fluctuation(speed_fluctuation)
+        profile["speed_fluctuation"] = "random" if random_fluctuation else "sine"
+        profile["speed_fluctuation_pct"] = pct
+        if hz is not None:
+            profile["speed_fluctuation_hz"] = hz
+    elif random_fluctuation:
+        raise InputError("--random", "needs --speed-fluctuation PCT[@HZ]")
+    if ramp is not None:
+        start, profile["ramp_to_rpm"] = _ramp(ramp)
+        if speed is not None and speed != start:
+            raise InputError("--speed", f"conflicts with --profile {ramp} (the ramp starts at "
+                             f"{start:g} rpm)", speed)
+        speed = start
     case = Case.from_dict(
         {
-            "input_speed_rpm": speed,
+            "input_speed_rpm": 6060.0 if speed is None else speed,
             "input_torque_nm": torque,
             "n_planets": planets,
             "wear_severity": wear,
             "seed": seed,
+            "profile": profile,
             "signal": {
                 "fs_hz": fs,
                 "duration_s": duration,
                 "noise_g": noise,
                 "channels": names,
                 "units": units,
+                "tachometers": _tachometers(tacho, tacho_jitter),
             },
         }
     )
@@ -281,9 +373,9 @@ def simulate_cmd(
             f"note: lines at or above fs/2 dropped: {ds.attrs['dropped_harmonics_hz']}", err=True
         )
     if plot:
-        from .report.signals import plot_signal
+        from .report.signals import plot_record
 
-        plot_signal(ds, plot)
+        plot_record(ds, plot)
 
 
 @main.command("indicators")

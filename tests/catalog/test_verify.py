@@ -45,6 +45,10 @@ def chunk(path: Path, b: int) -> Path:
     return path / "signals.zarr" / "acceleration" / "c" / str(b) / "0" / "0"
 
 
+def tacho_chunk(path: Path, b: int) -> Path:
+    return path / "signals.zarr" / "tachometer" / "c" / str(b) / "0" / "0"
+
+
 def marker(path: Path, b: int) -> Path:
     return path / "commits" / f"batch-{b:06d}.json"
 
@@ -116,6 +120,132 @@ def test_fill_values_in_ok_rows_despite_matching_checksum(cat):
     marker(cat, 2).write_text(json.dumps(m))
     found = problems_of(cat, 2)
     assert found == ["batch 2: signals rows [9] have status ok but hold fill values"], found
+
+
+def test_flipped_byte_in_tachometer_chunk(cat):
+    flip_byte(tacho_chunk(cat, 1))
+    found = problems_of(cat, 1)
+    assert any(
+        "tachometer region 4..7 sha256 does not match" in p
+        or "tachometer chunk signals.zarr/tachometer/c/1/0/0 is unreadable" in p
+        for p in found
+    ), found
+    assert not any("signals region" in p for p in found), found  # the acceleration is intact
+    others = [p for p in verify(str(cat)).problems if not p.startswith("batch 1:")]
+    assert others == []
+
+
+def test_altered_tachometer_value_is_found_and_repaired(original, cat):
+    """A decodable chunk with one sample changed: only the marker's tachometer_sha256 catches it;
+    repair uncommits the batch (marker first) and a resume restores the original bytes."""
+    before = tree_digest(cat)
+    arr = zarr.open_array(str(cat / "signals.zarr" / "tachometer"), mode="r+")
+    region = arr[12:16]
+    region[2, 0, 100] += 0.25
+    arr[12:16] = region
+    assert problems_of(cat, 3) == [
+        "batch 3: tachometer region 12..15 sha256 does not match its commit marker"
+    ]
+    report = verify(str(cat), repair=True)
+    assert report.ok, report.problems
+    assert "removed commits/batch-000003.json" in report.repaired
+    assert "removed signals.zarr/tachometer/c/3/0/0" in report.repaired
+    assert "removed signals.zarr/acceleration/c/3/0/0" in report.repaired
+    resumed = run_sweep(str(SPEC), catalog=str(cat), workers=1, batch_size=BATCH, progress=False)
+    assert resumed.batches_run == 1
+    assert tree_digest(cat) == before == tree_digest(original)
+
+
+def test_deleted_tachometer_chunk_of_committed_batch(cat):
+    tacho_chunk(cat, 2).unlink()
+    found = problems_of(cat, 2)
+    assert any("tachometer chunk signals.zarr/tachometer/c/2/0/0 is missing" in p for p in found), (
+        found
+    )
+    assert any("tachometer region 8..11 sha256 does not match" in p for p in found), found
+
+
+def test_fill_values_in_ok_tachometer_rows(cat):
+    arr = zarr.open_array(str(cat / "signals.zarr" / "tachometer"), mode="r+")
+    region = arr[0:4]
+    region[3, 0, -5:] = np.nan
+    arr[0:4] = region
+    m = json.loads(marker(cat, 0).read_text())
+    m["tachometer_sha256"] = hashlib.sha256(region.tobytes()).hexdigest()
+    marker(cat, 0).write_text(json.dumps(m))
+    assert problems_of(cat, 0) == [
+        "batch 0: tachometer rows [3] have status ok but hold fill values"
+    ]
+
+
+def test_marker_without_tachometer_hash(cat):
+    m = json.loads(marker(cat, 2).read_text())
+    del m["tachometer_sha256"]
+    marker(cat, 2).write_text(json.dumps(m))
+    found = problems_of(cat, 2)
+    assert "batch 2: commit marker has no tachometer_sha256" in found, found
+
+
+def test_orphan_tachometer_chunk_of_an_uncommitted_batch(cat):
+    marker(cat, 1).unlink()
+    found = problems_of(cat, 1)
+    assert any(
+        "tachometer chunk signals.zarr/tachometer/c/1/0/0 exists but the batch is not committed"
+        in p
+        for p in found
+    ), found
+    report = verify(str(cat), repair=True)
+    assert report.ok and "removed signals.zarr/tachometer/c/1/0/0" in report.repaired
+    assert not tacho_chunk(cat, 1).exists()
+
+
+def test_tachometer_array_must_match_manifest(cat):
+    m = json.loads((cat / "manifest.json").read_text())
+    m["tachometers"] = ["tacho_A", "tacho_B"]
+    (cat / "manifest.json").write_text(json.dumps(m))
+    problems = verify(str(cat)).problems
+    assert any(
+        p.startswith(
+            "signals.zarr/tachometer: shape (16, 1, 2560) is not (16, 2, 2560); chunks "
+            "(4, 1, 2560) are not (4, 2, 2560)"
+        )
+        for p in problems
+    ), problems
+    assert not any(p.startswith("batch ") for p in problems), problems  # acceleration checks ran
+    m["tachometers"] = "tacho_A"
+    (cat / "manifest.json").write_text(json.dumps(m))
+    assert verify(str(cat)).problems == [
+        "manifest.json: invalid tachometers; nothing else can be checked"
+    ]
+
+
+def test_missing_tachometer_array(cat):
+    shutil.rmtree(cat / "signals.zarr" / "tachometer")
+    problems = verify(str(cat)).problems
+    assert problems == [
+        "signals.zarr/tachometer: missing (no zarr.json); tachometer checks skipped"
+    ], problems
+
+
+def test_a_format_1_catalog_is_refused_with_a_clear_message(cat):
+    from cbmsynth.catalog.reader import Catalog
+
+    m = json.loads((cat / "manifest.json").read_text())
+    m["format_version"] = 1
+    (cat / "manifest.json").write_text(json.dumps(m))
+    text = "format version 1: this cbmsynth writes and reads 2; regenerate the catalog"
+    assert verify(str(cat)).problems == [
+        f"manifest.json: {text} (cbmsynth sweep <spec> "
+        "--catalog <path> --overwrite); nothing else can be checked"
+    ]
+    with pytest.raises(InputError, match=f"^catalog: {text}"):
+        Catalog.open(str(cat))
+    before = tree_digest(cat)
+    with pytest.raises(InputError, match=f"^--catalog: {text}"):
+        run_sweep(str(SPEC), catalog=str(cat), workers=1, batch_size=BATCH, progress=False)
+    assert tree_digest(cat) == before  # refused before anything was written
+    res = CliRunner().invoke(main, ["info", str(cat)])
+    assert res.exit_code == 2 and text in res.output
 
 
 @pytest.mark.parametrize("how", ["truncate", "alter"])

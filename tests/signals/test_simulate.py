@@ -50,7 +50,7 @@ def test_linearity_in_torque_and_superposition(model4, sim):
     x2, _ = sim.accelerations(base.with_(input_torque_nm=400.0))
     np.testing.assert_allclose(x2, 2 * x1, rtol=1e-5, atol=1e-5 * np.abs(x1).max())
     # the response to the sum of two forcings is the sum of the responses
-    from cbmsynth.signals.forcing import Excitation
+    import dataclasses
 
     class Scaled:
         def __init__(self, inner, factor):
@@ -58,9 +58,7 @@ def test_linearity_in_torque_and_superposition(model4, sim):
 
         def excitations(self, model, case, kin):
             return [
-                Excitation(
-                    e.load, e.load_vector, e.frequencies_hz, self.factor * e.amplitudes, e.orders
-                )
+                dataclasses.replace(e, amplitudes=self.factor * e.amplitudes)
                 for e in self.inner.excitations(model, case, kin)
             ]
 

@@ -59,6 +59,60 @@ def test_layout_counts_and_labels(two_workers):
     assert len(list((path / "commits").iterdir())) == 4
     assert cat.manifest["status"] == "complete"
     assert np.isfinite(arr[:]).all()  # no unwritten chunk read back as fill value
+    assert cat.manifest["format_version"] == 2 and cat.manifest["tachometers"] == ["tacho_A"]
+    # the profile axes are columns of the case table (this spec leaves them at 0)
+    assert (cases["speed_fluctuation_pct"] == 0).all() and (
+        cases["torque_fluctuation_pct"] == 0
+    ).all()
+    tach = zarr.open_array(str(path / "signals.zarr" / "tachometer"), mode="r")
+    assert tach.shape == (16, 1, 2560) and tach.dtype == np.float32
+    assert tach.chunks == (BATCH, 1, 2560)
+    assert tach.metadata.dimension_names == ("case", "tacho", "time")
+    assert tach.attrs["units"] == "V" and tach.attrs["long_name"] == "tachometer pulse train"
+    assert np.isfinite(tach[:]).all()
+    group = zarr.open_group(str(path / "signals.zarr"), mode="r")
+    assert list(group["tacho"][:]) == ["tacho_A"] and list(group["tacho_shaft"][:]) == ["A"]
+    assert list(group["pulses_per_rev"][:]) == [1] and list(group["tacho_angle_deg"][:]) == [0.0]
+    # small: zstd stores the pulse trains at a few bytes per pulse
+    chunks = list((path / "signals.zarr" / "tachometer" / "c").rglob("*"))
+    assert sum(p.stat().st_size for p in chunks if p.is_file()) < 0.05 * tach.nbytes
+
+
+def rising_edges(wave: np.ndarray, level: float) -> int:
+    """Rising crossings of level / 2 (a pulse whose edge is at t = 0 starts at half level)."""
+    x = np.concatenate([[0.0], wave])
+    return int(((x[:-1] < level / 2) & (x[1:] >= level / 2)).sum())
+
+
+def test_tachometer_pulses_follow_the_speed(two_workers, oh58c):
+    path, _ = two_workers
+    cat = Catalog.open(str(path))
+    cases = cat.cases()
+    spec = load_spec(SPEC)
+    tach = cat.tachometer(cases=cases)
+    assert tach.dims == ("case", "tacho", "time") and tach.attrs["units"] == "V"
+    assert list(tach["tacho"].values) == ["tacho_A"] and tach["tacho_shaft"].values[0] == "A"
+    assert list(tach["case"].values) == list(cases["case_id"])
+    waves = tach.values
+    duration = spec.signal.duration_s
+    for i, row in cases.iterrows():
+        revs = duration * row["input_speed_rpm"] / 60  # once per rev of the input shaft
+        n = rising_edges(waves[i, 0], 5.0)
+        assert abs(n - revs) <= 1, (i, n, revs)
+        assert set(np.unique(waves[i, 0])) >= {0.0, 5.0}
+    assert {rising_edges(w[0], 5.0) for w in waves} == {10, 11}  # 5454 and 6060 rpm, 0.1 s
+    import cbmsynth
+
+    with single_threaded():
+        for i in (0, 15):
+            case = case_from_row(cases.iloc[i], spec)
+            sim = Simulator(cbmsynth.build_model(oh58c, n_planets=case.n_planets))
+            alone, edges = sim.tachometers(case)
+            np.testing.assert_array_equal(waves[i], alone)
+            assert rising_edges(waves[i, 0], 5.0) == len(edges[0])
+    # where-filtered like signals
+    sel = cat.tachometer("n_planets == 3")
+    assert sel.sizes["case"] == 8
 
 
 def test_values_equal_computing_each_case_alone(two_workers, oh58c):
@@ -188,3 +242,76 @@ def test_sweep_into_an_fsspec_url(tmp_path):
     run_sweep(str(SPEC), catalog=str(local), workers=1, batch_size=BATCH, progress=False)
     np.testing.assert_array_equal(cat.signals().values, Catalog.open(str(local)).signals().values)
     fsspec.filesystem("memory").rm("/engine-test", recursive=True)
+
+
+FLUCT_SPEC = """
+name = "fluct"
+model = "oh58c"
+seed = 3
+
+[signal]
+fs_hz = 25600
+duration_s = 0.1
+noise_g = 0.02
+
+[profile]
+speed_fluctuation = "sine"
+speed_fluctuation_hz = 5.0
+
+[grid]
+wear_severity = [0.0, 1.0]
+input_torque_nm = [350.1]
+input_speed_rpm = [6060]
+n_planets = [4]
+speed_fluctuation_pct = [0, 0.5]
+replicates = 1
+"""
+
+
+def test_a_speed_fluctuation_axis_sweep(tmp_path, oh58c):
+    """speed_fluctuation_pct = [0, 0.5]: distinct cases whose rows carry the amplitude, computed
+    as each case alone, bit-identical from 1 and 2 workers."""
+    spec_path = tmp_path / "fluct.toml"
+    spec_path.write_text(FLUCT_SPEC)
+    one, two = tmp_path / "one", tmp_path / "two"
+    report = run_sweep(str(spec_path), catalog=str(one), workers=1, batch_size=2, progress=False)
+    assert report.n_ok == 4 and report.n_failed == 0, report.failures
+    run_sweep(str(spec_path), catalog=str(two), workers=2, batch_size=2, progress=False)
+    assert tree_digest(one) == tree_digest(two)
+
+    cat = Catalog.open(str(one))
+    cases = cat.cases()
+    assert len(cases) == 4 and cases["case_id"].is_unique
+    assert sorted(cases["speed_fluctuation_pct"]) == [0.0, 0.0, 0.5, 0.5]
+    assert cases.groupby("speed_fluctuation_pct")["condition_id"].nunique().to_dict() == {
+        0.0: 1,
+        0.5: 1,
+    }
+    assert cases["condition_id"].nunique() == 2
+    conditions = cat.conditions()
+    assert sorted(conditions["speed_fluctuation_pct"]) == [0.0, 0.5]
+    assert len(cat.cases("speed_fluctuation_pct > 0")) == 2
+    assert cat.info()["ranges"]["speed_fluctuation_pct"] == [0.0, 0.5]
+
+    spec = load_spec(spec_path)
+    signals, waves = cat.signals(cases=cases).values, cat.tachometer(cases=cases).values
+    import cbmsynth
+
+    with single_threaded():  # as the workers run (the model's eigensolutions too)
+        sim = Simulator(cbmsynth.build_model(oh58c, n_planets=4))
+        for i, row in cases.iterrows():
+            case = case_from_row(row, spec)
+            assert case.profile.speed_fluctuation_pct == row["speed_fluctuation_pct"]
+            assert case.profile.speed_fluctuation_hz == 5.0
+            np.testing.assert_array_equal(signals[i], sim.accelerations(case)[0])
+            alone, edges = sim.tachometers(case)
+            np.testing.assert_array_equal(waves[i], alone)
+            assert rising_edges(waves[i, 0], 5.0) == len(edges[0])
+    # the fluctuation moves the pulses: same speed, different edge times
+    steady = waves[cases["speed_fluctuation_pct"].to_numpy() == 0][0, 0]
+    varying = waves[cases["speed_fluctuation_pct"].to_numpy() == 0.5][0, 0]
+    assert not np.array_equal(steady, varying)
+    # the signature picks the steady point by default, the fluctuating one on request
+    assert cat.signature(6060, 350.1, 4).attrs["speed_fluctuation_pct"] == 0.0
+    sig = cat.signature(6060, 350.1, 4, speed_fluctuation_pct=0.5)
+    assert sig.attrs["speed_fluctuation_pct"] == 0.5 and sig.attrs["n_records"] == 1

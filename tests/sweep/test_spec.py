@@ -11,8 +11,11 @@ from pydantic import ValidationError
 
 from cbmsynth.errors import InputError
 from cbmsynth.signals.case import Case, SignalSettings
+from cbmsynth.signals.profile import OperatingProfile
 from cbmsynth.sweep.spec import (
     CASE_COLUMNS,
+    PROFILE_AXES,
+    ProfileSpec,
     SweepSpec,
     case_from_row,
     expand,
@@ -371,6 +374,87 @@ RND = {"n": 4, "wear_severity": [0.0, 1.0]}
         ({"name": "x", "random": {**RND, "n_planets": [0, 3]}}, "spec.random.n_planets"),
         ({"name": "x", "random": {"n": 3}}, "spec.random: every axis is fixed"),
         ({"name": "x", "signal": {"fs_hz": -1}, "grid": GRID}, "spec.signal.fs_hz"),
+        # the operating-profile axes and the [profile] table
+        (
+            {"name": "x", "grid": {**GRID, "speed_fluctuation_pct": [-0.5]}},
+            "spec.grid.speed_fluctuation_pct.0: Input should be greater than or equal to 0",
+        ),
+        (
+            {"name": "x", "grid": {**GRID, "speed_fluctuation_pct": [0.0, 100.0]}},
+            "spec.grid.speed_fluctuation_pct.1: Input should be less than 100",
+        ),
+        (
+            {"name": "x", "grid": {**GRID, "torque_fluctuation_pct": ["5"]}},
+            "spec.grid.torque_fluctuation_pct.0: Input should be a valid number",
+        ),
+        (
+            {"name": "x", "grid": {**GRID, "torque_fluctuation_pct": 5.0}},
+            "spec.grid.torque_fluctuation_pct: expected a list",
+        ),
+        (
+            {"name": "x", "grid": {**GRID, "speed_fluctuation_pct": [0.5, 0.5]}},
+            "spec.grid.speed_fluctuation_pct: duplicate value",
+        ),
+        (
+            {"name": "x", "grid": {**GRID, "speed_fluctuation_pct": [float("inf")]}},
+            "spec.grid.speed_fluctuation_pct",
+        ),
+        (
+            {"name": "x", "random": {**RND, "speed_fluctuation_pct": [1.0, 0.5]}},
+            "spec.random.speed_fluctuation_pct: low > high",
+        ),
+        (
+            {"name": "x", "random": {**RND, "torque_fluctuation_pct": [-1.0, 5.0]}},
+            "spec.random.torque_fluctuation_pct.0",
+        ),
+        (
+            {"name": "x", "random": {**RND, "torque_fluctuation_pct": [0.0, 120.0]}},
+            "spec.random.torque_fluctuation_pct.1: Input should be less than 100",
+        ),
+        (
+            {"name": "x", "random": {**RND, "speed_fluctuation_pct": "0.5"}},
+            "spec.random.speed_fluctuation_pct: expected a [low, high] range",
+        ),
+        (
+            {"name": "x", "random": {**RND, "speed_fluctuation_pct": [0.5]}},
+            "spec.random.speed_fluctuation_pct: expected a [low, high] range",
+        ),
+        (
+            {"name": "x", "grid": GRID, "profile": {"speed_fluctuation_pct": 0.5}},
+            "spec.profile: speed_fluctuation_pct is a sweep axis",
+        ),
+        (
+            {"name": "x", "grid": GRID, "profile": {"torque_fluctuation_pct": 0.5}},
+            "spec.profile: torque_fluctuation_pct is a sweep axis",
+        ),
+        (
+            {"name": "x", "grid": GRID, "profile": {"speed_fluctuation": "square"}},
+            "spec.profile.speed_fluctuation",
+        ),
+        (
+            {"name": "x", "grid": GRID, "profile": {"speed_fluctuation_hz": "2"}},
+            "spec.profile.speed_fluctuation_hz: Input should be a valid number",
+        ),
+        (
+            {"name": "x", "grid": GRID, "profile": {"speed_fluctuation_hz": 0}},
+            "spec.profile.speed_fluctuation_hz",
+        ),
+        ({"name": "x", "grid": GRID, "profile": {"ramp_to_rpm": -1}}, "spec.profile.ramp_to_rpm"),
+        (
+            {"name": "x", "grid": GRID, "profile": {"torque_mast_pct": 100}},
+            "spec.profile.torque_mast_pct",
+        ),
+        ({"name": "x", "grid": GRID, "profile": {"n_blades": 2.0}}, "spec.profile.n_blades"),
+        ({"name": "x", "grid": GRID, "profile": {"blades": 2}}, "spec.profile.blades: unknown key"),
+        ({"name": "x", "grid": GRID, "profile": "sine"}, "spec.profile"),
+        (
+            {
+                "name": "x",
+                "grid": {**GRID, "torque_fluctuation_pct": [10.0, 60.0]},
+                "profile": {"torque_mast_pct": 40.0},
+            },
+            "spec: grid.torque_fluctuation_pct 60 % + profile.torque_mast_pct 40 % takes the torque",
+        ),
         ({"name": "x", "signal": {"noise_g": 0.1, "snr_db": 20}, "grid": GRID}, "spec.signal"),
     ],
 )
@@ -409,3 +493,198 @@ def test_a_design_beyond_the_case_limit_is_refused():
                 "random": {"n": MAX_CASES, "replicates": 2, "input_speed_rpm": [5000, 6000]},
             }
         )
+
+
+# ------------------------------------------------------------------- operating-profile axes
+def fluct_spec(**grid) -> SweepSpec:
+    base = {
+        "wear_severity": [0.0, 1.0],
+        "input_speed_rpm": [6060],
+        "n_planets": [4],
+        "speed_fluctuation_pct": [0.0, 0.5],
+        "replicates": 2,
+    }
+    return parse_spec({"name": "f", "seed": 3, "grid": {**base, **grid}})
+
+
+def test_profile_axes_default_to_a_constant_profile():
+    df = expand(grid_spec(), MH, FV)
+    assert (df["speed_fluctuation_pct"] == 0.0).all() and (
+        df["torque_fluctuation_pct"] == 0.0
+    ).all()
+    assert df["speed_fluctuation_pct"].dtype == np.float64
+    assert case_from_row(df.iloc[0], grid_spec()).profile == OperatingProfile()
+
+
+def test_speed_fluctuation_axis_gives_distinct_cases():
+    spec = fluct_spec()
+    df = expand(spec, MH, FV)
+    assert spec.n_cases == len(df) == 2 * 2 * 2
+    assert df["case_id"].is_unique and df["seed"].is_unique
+    assert sorted(set(df["speed_fluctuation_pct"])) == [0.0, 0.5]
+    # a fluctuation is part of the operating point and condition: two conditions, healthy and worn
+    # cases of one fluctuation share theirs
+    assert df["point_id"].nunique() == 4 and df["condition_id"].nunique() == 2
+    for _, g in df.groupby("condition_id"):
+        assert g["speed_fluctuation_pct"].nunique() == 1
+        assert sorted(set(g["wear_severity"])) == [0.0, 1.0]
+    # the zero-fluctuation cases are those of the spec without the axis
+    plain = expand(fluct_spec(speed_fluctuation_pct=[0.0]), MH, FV)
+    assert set(plain["case_id"]) == set(df.loc[df["speed_fluctuation_pct"] == 0, "case_id"])
+    # the row's case carries the amplitude
+    for _, row in df.iterrows():
+        case = case_from_row(row, spec)
+        assert case.profile.speed_fluctuation_pct == row["speed_fluctuation_pct"]
+        assert case.profile.torque_fluctuation_pct == 0.0
+
+
+def test_torque_fluctuation_axis_and_sorting():
+    df = expand(fluct_spec(torque_fluctuation_pct=[5.0, 0.0]), MH, FV)
+    assert len(df) == 16 and df["condition_id"].nunique() == 4
+    keys = list(
+        zip(
+            df["speed_fluctuation_pct"],
+            df["torque_fluctuation_pct"],
+            df["wear_severity"],
+            strict=True,
+        )
+    )
+    assert keys == sorted(keys)  # one speed and planet count: sorted by the profile axes, then wear
+
+
+def test_the_profile_table_enters_every_id():
+    a = expand(fluct_spec(), MH, FV)
+    for profile in (
+        {"speed_fluctuation": "random"},
+        {"speed_fluctuation_hz": 3.0},
+        {"ramp_to_rpm": 6000.0},
+        {"torque_mast_pct": 1.0},
+        {"n_blades": 4},
+    ):
+        spec = parse_spec({**fluct_spec().model_dump(), "profile": profile})
+        b = expand(spec, MH, FV)
+        for col in ("case_id", "point_id", "condition_id", "seed"):
+            assert set(a[col]).isdisjoint(b[col]), (profile, col)
+        case = case_from_row(b.iloc[-1], spec)
+        ((key, value),) = profile.items()
+        assert getattr(case.profile, key) == value
+        assert case.profile.speed_fluctuation_pct == b["speed_fluctuation_pct"].iloc[-1]
+    # the defaults written out are the same spec
+    same = parse_spec({**fluct_spec().model_dump(), "profile": ProfileSpec().model_dump()})
+    pd.testing.assert_frame_equal(a, expand(same, MH, FV))
+    assert spec_hash(same) == spec_hash(fluct_spec())
+
+
+def test_profile_spec_is_the_operating_profile_less_the_axes():
+    """[profile] and the two axes together give every field of OperatingProfile, each once."""
+    fixed = set(ProfileSpec.model_fields)
+    assert fixed.isdisjoint(PROFILE_AXES)
+    assert fixed | set(PROFILE_AXES) == set(OperatingProfile.model_fields)
+    defaults = OperatingProfile()
+    for name in fixed:
+        assert getattr(ProfileSpec(), name) == getattr(defaults, name), name
+
+
+def test_profile_from_toml(tmp_path):
+    spec = load_spec(
+        write(
+            tmp_path,
+            GRID_TOML.replace("replicates = 2", "replicates = 2\nspeed_fluctuation_pct = [0, 0.5]")
+            + '\n[profile]\nspeed_fluctuation = "random"\nspeed_fluctuation_hz = 4\n',
+        )
+    )
+    assert spec.profile == ProfileSpec(speed_fluctuation="random", speed_fluctuation_hz=4.0)
+    assert spec.grid.speed_fluctuation_pct == (0.0, 0.5)
+    assert spec.n_cases == 2 * (3 * 2 * 2 * 2 * 2)
+    df = expand(spec, MH, FV)
+    case = case_from_row(df[df["speed_fluctuation_pct"] == 0.5].iloc[0], spec)
+    assert case.profile == OperatingProfile(
+        speed_fluctuation="random", speed_fluctuation_hz=4.0, speed_fluctuation_pct=0.5
+    )
+
+
+def test_random_profile_axes_are_sampled_in_range_and_stratified():
+    n = 32
+    df = expand(
+        random_spec(n=n, speed_fluctuation_pct=[0.0, 2.0], torque_fluctuation_pct=[1.0, 5.0]),
+        MH,
+        FV,
+    )
+    for axis, (low, high) in (
+        ("speed_fluctuation_pct", (0.0, 2.0)),
+        ("torque_fluctuation_pct", (1.0, 5.0)),
+    ):
+        x = df[axis].to_numpy()
+        assert (x >= low).all() and (x <= high).all()
+        assert sorted(np.floor((x - low) / (high - low) * n).astype(int)) == list(range(n)), axis
+    # only the profile axes widened: the design is not "all fixed"
+    one = expand(
+        random_spec(
+            n=5,
+            input_speed_rpm=[6060, 6060],
+            input_torque_nm=[350.1, 350.1],
+            wear_severity=[0.0, 0.0],
+            n_planets=[4],
+            speed_fluctuation_pct=[0.0, 1.0],
+        ),
+        MH,
+        FV,
+    )
+    assert one["case_id"].is_unique and one["speed_fluctuation_pct"].nunique() == 5
+
+
+@pytest.mark.parametrize("method", ["latin_hypercube", "uniform"])
+def test_random_profile_axes_leave_the_other_draws_unchanged(method):
+    """The profile axes have a random stream of their own: the speed, torque, wear and planet
+    draws are those of the spec without them, and those cbmsynth drew before they existed."""
+    cols = ["input_speed_rpm", "input_torque_nm", "n_planets", "wear_severity"]
+    plain = expand(random_spec(method=method), MH, FV)
+    wide = expand(
+        random_spec(method=method, speed_fluctuation_pct=[0, 1], torque_fluctuation_pct=[0, 5]),
+        MH,
+        FV,
+    )
+    key = cols + ["replicate"]
+    np.testing.assert_array_equal(
+        plain.sort_values(key)[cols].to_numpy(), wide.sort_values(key)[cols].to_numpy()
+    )
+    # the first draws of this spec, as format 1 (cbmsynth before the profile axes) drew them
+    before = {
+        "latin_hypercube": {
+            "input_speed_rpm": [5179.631597865819, 5335.137056710124],
+            "input_torque_nm": [226.6765122367514, 250.08796934063272],
+            "n_planets": [3, 3],
+            "wear_severity": [0.08643120194782486, 1.398485137379351],
+        },
+        "uniform": {
+            "input_speed_rpm": [5164.485434296925, 5167.964145775551],
+            "input_torque_nm": [196.429480732032, 293.0826957186801],
+            "n_planets": [3, 3],
+            "wear_severity": [1.125940903968997, 1.11890679886731],
+        },
+    }[method]
+    assert plain[cols].head(2).to_dict("list") == before
+
+
+def test_case_of_in_the_worker_equals_case_from_row():
+    from cbmsynth.sweep.worker import case_of
+
+    spec = parse_spec(
+        {
+            **fluct_spec(torque_fluctuation_pct=[0.0, 3.0]).model_dump(),
+            "profile": {"speed_fluctuation": "random", "torque_mast_pct": 1.5},
+            "signal": {"duration_s": 0.2},
+        }
+    )
+    df = expand(spec, MH, FV)
+    signal, profile = spec.signal.model_dump(mode="json"), spec.profile.model_dump(mode="json")
+    for row in df.to_dict("records"):
+        assert case_of(row, signal, profile) == case_from_row(row, spec)
+
+
+def test_case_from_row_needs_the_profile_columns():
+    spec = fluct_spec()
+    row = expand(spec, MH, FV).iloc[0].to_dict()
+    del row["torque_fluctuation_pct"]
+    with pytest.raises(InputError, match="^case.torque_fluctuation_pct: missing from the row"):
+        case_from_row(row, spec)

@@ -16,7 +16,14 @@ import xarray as xr
 from ..errors import InputError
 from ..indicators.fe2 import amplitude_spectrum
 from .labels import SEVERITY_CLASSES
-from .store import FORMAT_VERSION, MANIFEST, SIGNALS, CatalogStore, batch_name
+from .store import (
+    MANIFEST,
+    SIGNALS,
+    TACHOMETER,
+    CatalogStore,
+    batch_name,
+    format_version_problem,
+)
 from .where import parse
 
 LABELS = ("healthy", "severity_class", "wear_severity", "fault_type")
@@ -38,18 +45,22 @@ class Catalog:
             manifest = store.read_json(MANIFEST)
         except ValueError:
             raise InputError("catalog", "manifest.json is not valid JSON", str(url)) from None
-        if manifest.get("format_version") != FORMAT_VERSION:
-            raise InputError(
-                "catalog",
-                f"format version {manifest.get('format_version')} is not {FORMAT_VERSION}",
-                str(url),
-            )
+        if not isinstance(manifest, dict):
+            raise InputError("catalog", "manifest.json is not a JSON object", str(url))
+        problem = format_version_problem(manifest.get("format_version"))
+        if problem:
+            raise InputError("catalog", problem, str(url))
         return cls(store, manifest)
 
     # ------------------------------------------------------------------ cases
     @property
     def channels(self) -> list[str]:
         return list(self.manifest["channels"])
+
+    @property
+    def tachometers(self) -> list[str]:
+        """Names of the tachometer channels (the ``tacho`` coordinate of :meth:`tachometer`)."""
+        return list(self.manifest["tachometers"])
 
     def committed_batches(self) -> list[int]:
         return sorted(
@@ -95,25 +106,65 @@ class Catalog:
         return frame[list(columns)] if columns is not None else frame
 
     # ---------------------------------------------------------------- signals
+    def _lazy_rows(self, name: str, frame: pd.DataFrame):
+        array = self.store.open_array(name)
+        lazy = da.from_zarr(array)
+        rows = frame["row"].to_numpy(np.int64)
+        return array, (lazy[rows] if rows.size else lazy[:0])
+
+    def _time(self):
+        fs = float(self.manifest["fs_hz"])
+        n_t = int(self.manifest["n_samples"])
+        return fs, ("time", np.arange(n_t) / fs, {"units": "s"})
+
     def signals(self, where: str | None = None, cases: pd.DataFrame | None = None) -> xr.DataArray:
         """Lazy ``acceleration(case, channel, time)`` of the selected committed cases."""
         frame = self.cases(where) if cases is None else cases
-        array = self.store.open_array(SIGNALS)
-        lazy = da.from_zarr(array)
-        rows = frame["row"].to_numpy(np.int64)
-        data = lazy[rows] if rows.size else lazy[:0]
-        fs = float(self.manifest["fs_hz"])
-        n_t = int(self.manifest["n_samples"])
+        array, data = self._lazy_rows(SIGNALS, frame)
+        fs, time = self._time()
         return xr.DataArray(
             data,
             dims=("case", "channel", "time"),
             coords={
                 "case": frame["case_id"].to_numpy(dtype=object),
                 "channel": np.array(self.channels, dtype=object),
-                "time": ("time", np.arange(n_t) / fs, {"units": "s"}),
+                "time": time,
             },
             name="acceleration",
             attrs={"units": array.attrs.get("units", "m/s^2"), "fs_hz": fs},
+        )
+
+    def tachometer(
+        self, where: str | None = None, cases: pd.DataFrame | None = None
+    ) -> xr.DataArray:
+        """Lazy ``tachometer(case, tacho, time)`` pulse trains (V) of the selected committed cases,
+        with the per-tachometer coordinates ``tacho_shaft``, ``pulses_per_rev`` and
+        ``tacho_angle_deg`` (as :meth:`Simulator.simulate <cbmsynth.signals.simulate.Simulator.simulate>`
+        gives them)."""
+        frame = self.cases(where) if cases is None else cases
+        array, data = self._lazy_rows(TACHOMETER, frame)
+        fs, time = self._time()
+        group = "signals.zarr"
+        per_tacho = {
+            name: ("tacho", np.asarray(self.store.open_array(f"{group}/{name}")[:]))
+            for name in ("tacho_shaft", "pulses_per_rev", "tacho_angle_deg")
+        }
+        per_tacho["tacho_shaft"] = ("tacho", per_tacho["tacho_shaft"][1].astype(object))
+        return xr.DataArray(
+            data,
+            dims=("case", "tacho", "time"),
+            coords={
+                "case": frame["case_id"].to_numpy(dtype=object),
+                "tacho": np.array(self.tachometers, dtype=object),
+                "time": time,
+                **per_tacho,
+            },
+            name="tachometer",
+            attrs={
+                "units": array.attrs.get("units", "V"),
+                "long_name": array.attrs.get("long_name", "tachometer pulse train"),
+                "fs_hz": fs,
+            },
         )
 
     # -------------------------------------------------------------- signature
@@ -121,7 +172,9 @@ class Catalog:
         with self.store.fs.open(self.store.path("conditions.parquet"), "rb") as f:
             return pq.read_table(io.BytesIO(f.read())).to_pandas()
 
-    def _nearest(self, frame: pd.DataFrame, speed_rpm, torque_nm, n_planets, wear=None):
+    def _nearest(
+        self, frame: pd.DataFrame, speed_rpm, torque_nm, n_planets, wear=None, fluctuation=None
+    ):
         for name, value, col in (
             ("--speed", speed_rpm, "input_speed_rpm"),
             ("--torque", torque_nm, "input_torque_nm"),
@@ -143,12 +196,25 @@ class Catalog:
         ) ** 2
         if wear is not None:
             d = d + (sub["wear_severity"] - wear) ** 2
+        for col, value in (fluctuation or {}).items():
+            if col in sub:  # the nearest fluctuation amplitude, in units of the catalog's span
+                span = max(frame[col].max() - frame[col].min(), 1e-9)
+                d = d + ((sub[col] - value) / span) ** 2
         return sub.loc[d.idxmin()]
 
     def signature(
-        self, speed_rpm: float, torque_nm: float, n_planets: int, wear_severity: float = 0.0
+        self,
+        speed_rpm: float,
+        torque_nm: float,
+        n_planets: int,
+        wear_severity: float = 0.0,
+        speed_fluctuation_pct: float = 0.0,
+        torque_fluctuation_pct: float = 0.0,
     ) -> xr.Dataset:
         """Reference amplitude spectrum at the nearest operating point of the catalog.
+
+        The nearest point in speed, torque, wear and (in a catalog that sweeps them) the two
+        fluctuation amplitudes, by default the steadiest one (nearest 0 %).
 
         ``mean_amplitude(channel, frequency)`` and ``std_amplitude``: over the replicates of the
         nearest point (speed, torque, planets, wear) — the statistical signature; with
@@ -158,7 +224,17 @@ class Catalog:
         cases = self.cases()
         if cases.empty:
             raise InputError("catalog", "has no committed cases", self.store.url)
-        near = self._nearest(cases, speed_rpm, torque_nm, n_planets, wear_severity)
+        near = self._nearest(
+            cases,
+            speed_rpm,
+            torque_nm,
+            n_planets,
+            wear_severity,
+            {
+                "speed_fluctuation_pct": speed_fluctuation_pct,
+                "torque_fluctuation_pct": torque_fluctuation_pct,
+            },
+        )
         sel = cases[cases["point_id"] == near["point_id"]]
         x = self.signals(cases=sel).values.astype(float)
         fs = float(self.manifest["fs_hz"])
@@ -177,6 +253,8 @@ class Catalog:
                 "input_torque_nm": float(near["input_torque_nm"]),
                 "n_planets": int(near["n_planets"]),
                 "wear_severity": float(near["wear_severity"]),
+                "speed_fluctuation_pct": float(near.get("speed_fluctuation_pct", 0.0)),
+                "torque_fluctuation_pct": float(near.get("torque_fluctuation_pct", 0.0)),
                 "n_records": int(len(sel)),
                 "units": self.signals(cases=sel[:0]).attrs["units"],
                 "requested": [speed_rpm, torque_nm, n_planets, wear_severity],
@@ -281,7 +359,13 @@ class Catalog:
         )
         ranges = {
             c: [float(ok[c].min()), float(ok[c].max())] if not ok.empty else None
-            for c in ("input_speed_rpm", "input_torque_nm", "wear_severity")
+            for c in (
+                "input_speed_rpm",
+                "input_torque_nm",
+                "speed_fluctuation_pct",
+                "torque_fluctuation_pct",
+                "wear_severity",
+            )
         }
         return {
             "catalog": self.store.url,
@@ -307,6 +391,11 @@ class Catalog:
             },
             "ranges": ranges,
             "channels": self.channels,
+            "tachometers": self.tachometers,
+            "arrays": {
+                name: list(self.store.open_array(rel).shape)
+                for name, rel in (("acceleration", SIGNALS), ("tachometer", TACHOMETER))
+            },
             "size_bytes": int(size),
             "config": self.manifest["config_name"],
         }

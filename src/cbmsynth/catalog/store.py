@@ -1,17 +1,28 @@
 """Where a catalog lives: a local folder or an fsspec URL (``memory://``, ``s3://``, ...).
 
-Layout (``FORMAT_VERSION`` 1)::
+Layout (``FORMAT_VERSION`` 2)::
 
-    <root>/manifest.json        format version, cbmsynth version, config hash, sweep spec, status
+    <root>/manifest.json        format version, cbmsynth version, config hash, sweep spec, channel
+                                and tachometer names, status
     <root>/conditions.parquet   one row per operating condition (reference signatures' index)
     <root>/cases/part-NNNNNN.parquet   one fragment per batch (written as .tmp, then renamed)
-    <root>/signals.zarr         group: acceleration(case, channel, time) float32, one chunk per
-                                batch, with the coordinates case (case ids), channel, time (s)
+    <root>/signals.zarr         group:
+        acceleration(case, channel, time)  float32, signal units, one chunk per batch (lz4)
+        tachometer(case, tacho, time)      float32, V, the pulse trains, one chunk per batch (zstd)
+        case, channel, time, tacho         coordinates: case ids, channel names, time (s),
+                                           tachometer names
+        tacho_shaft, pulses_per_rev, tacho_angle_deg   per-tachometer coordinates (along tacho)
     <root>/references.zarr      noise-free healthy line spectra per operating condition
-    <root>/commits/batch-NNNNNN.json   one marker per finished batch, written last
+    <root>/commits/batch-NNNNNN.json   one marker per finished batch, written last (the sha256 of
+                                its acceleration and tachometer regions and of its fragment)
     <root>/lock.json            held while a sweep writes (see :mod:`.lock`)
 
-Failed cases are rows of their batch's fragment with ``status = failed`` and the reason in ``error``.
+Failed cases are rows of their batch's fragment with ``status = failed`` and the reason in ``error``;
+their acceleration and tachometer rows hold the fill value NaN.
+
+Format 2 (cbmsynth with operating profiles): the case table gained ``speed_fluctuation_pct`` and
+``torque_fluctuation_pct``, every id changed (they hash the operating profile), and signals.zarr
+gained the tachometer. Format 1 catalogs are refused: regenerate them.
 """
 
 from __future__ import annotations
@@ -25,10 +36,25 @@ import fsspec
 import zarr
 from zarr.storage import FsspecStore, LocalStore
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 MANIFEST = "manifest.json"
 SIGNALS = "signals.zarr/acceleration"
-SIGNAL_COORDS = ("case", "channel", "time")
+TACHOMETER = "signals.zarr/tachometer"
+#: per-tachometer coordinate arrays of signals.zarr (along ``tacho``), as Simulator.simulate names them
+TACHO_COORDS = ("tacho", "tacho_shaft", "pulses_per_rev", "tacho_angle_deg")
+#: the coordinate arrays of signals.zarr, written once by the client
+SIGNAL_COORDS = ("case", "channel", "time", *TACHO_COORDS)
+
+
+def format_version_problem(version) -> str | None:
+    """Why a manifest's ``format_version`` cannot be read by this cbmsynth, or None if it can."""
+    if version == FORMAT_VERSION and not isinstance(version, bool):
+        return None
+    what = "no format version" if version is None else f"format version {version!r}"
+    return (
+        f"{what}: this cbmsynth writes and reads {FORMAT_VERSION}; regenerate the catalog "
+        "(cbmsynth sweep <spec> --catalog <path> --overwrite)"
+    )
 
 
 def is_local(url: str) -> bool:

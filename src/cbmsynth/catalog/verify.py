@@ -5,14 +5,15 @@ line each, what does not hold:
 
 * the manifest: exists, valid JSON, format version, required keys, ``n_batches`` consistent with
   ``n_cases`` and ``batch_size``, a ``complete`` status only when every batch is committed;
-* ``signals.zarr``: the shape, chunks, dtype and fill value the manifest implies;
+* ``signals.zarr``: the shape, chunks, dtype and fill value the manifest implies, of its
+  ``acceleration`` and of its ``tachometer`` array;
   ``conditions.parquet`` and ``references.zarr``: readable, of the implied shapes;
 * every commit marker: valid JSON, its fields (batch, start, stop, counts, case ids) consistent
   with the manifest; its fragment exists, its sha256 matches, its rows (case ids, ``row`` =
-  start..stop-1, ``batch``, ok/failed counts) match the marker; the batch's signals chunk exists on
-  the store (an unwritten chunk reads back as the fill value), the region read back (float32 bytes)
-  matches ``signals_sha256`` and has no fill values in rows with status ok; the reference chunks of
-  the conditions it owns exist;
+  start..stop-1, ``batch``, ok/failed counts) match the marker; the batch's acceleration and
+  tachometer chunks exist on the store (an unwritten chunk reads back as the fill value), each region
+  read back (float32 bytes) matches the marker's ``signals_sha256`` / ``tachometer_sha256`` and has
+  no fill values in rows with status ok; the reference chunks of the conditions it owns exist;
 * no case id in two committed batches;
 * no orphan or partial files: fragments without a marker, ``*.tmp`` files anywhere (interrupted
   atomic writes), signals or reference chunks of uncommitted batches (partial writes), unknown
@@ -40,12 +41,13 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from .store import (
-    FORMAT_VERSION,
     MANIFEST,
     SIGNAL_COORDS,
     SIGNALS,
+    TACHOMETER,
     CatalogStore,
     batch_name,
+    format_version_problem,
 )
 
 REQUIRED_KEYS = (
@@ -60,6 +62,7 @@ REQUIRED_KEYS = (
     "batch_size",
     "n_batches",
     "channels",
+    "tachometers",
     "fs_hz",
     "n_samples",
     "n_lines",
@@ -71,6 +74,11 @@ MARKER_RE = re.compile(r"^batch-(\d{6})\.json$")
 FRAGMENT_RE = re.compile(r"^part-(\d{6})\.parquet$")
 TMP_BATCH_RE = re.compile(r"(?:^|/)(?:part|batch)-(\d{6})\.(?:parquet|json)\.[^/]*\.tmp$")
 CATALOG_ENTRIES = ("signals.zarr", "commits", "cases", "references.zarr", "conditions.parquet")
+#: the per-batch arrays of signals.zarr: (array, its label in messages, the marker's hash key)
+BATCH_ARRAYS = (
+    (SIGNALS, "signals", "signals_sha256"),
+    (TACHOMETER, "tachometer", "tachometer_sha256"),
+)
 
 
 @dataclass
@@ -165,11 +173,9 @@ class _Checker:
         if not isinstance(m, dict):
             self.add(f"{MANIFEST}: not a JSON object; nothing else can be checked")
             return None
-        if m.get("format_version") != FORMAT_VERSION:
-            self.add(
-                f"{MANIFEST}: format_version {m.get('format_version')!r} is not "
-                f"{FORMAT_VERSION}; nothing else can be checked"
-            )
+        problem = format_version_problem(m.get("format_version"))
+        if problem:
+            self.add(f"{MANIFEST}: {problem}; nothing else can be checked")
             return None
         missing = [k for k in REQUIRED_KEYS if k not in m]
         if missing:
@@ -188,6 +194,13 @@ class _Checker:
             or not all(isinstance(c, str) for c in m["channels"])
         ):
             bad.append("channels")
+        tachs = m["tachometers"]
+        if (
+            not isinstance(tachs, list)
+            or not all(isinstance(t, str) for t in tachs)
+            or len(set(tachs)) != len(tachs)
+        ):
+            bad.append("tachometers")
         if bad:
             self.add(f"{MANIFEST}: invalid {', '.join(bad)}; nothing else can be checked")
             return None
@@ -207,21 +220,24 @@ class _Checker:
         return batch * bs, min(batch * bs + bs, n)
 
     # ----------------------------------------------------------------- arrays
-    def _open_signals(self):
+    def _open_batch_array(self, name: str, label: str):
+        """A per-batch array of signals.zarr (acceleration or tachometer), if it has the shape,
+        chunks, dtype and fill value the manifest implies; else None (and the finding)."""
         m = self.manifest
-        if f"{SIGNALS}/zarr.json" not in self.files:
-            self.add(f"{SIGNALS}: missing (no zarr.json); signal checks skipped")
+        if f"{name}/zarr.json" not in self.files:
+            self.add(f"{name}: missing (no zarr.json); {label} checks skipped")
             return None
         try:
-            arr = self.store.open_array(SIGNALS)
+            arr = self.store.open_array(name)
         except Exception as err:  # noqa: BLE001 - any failure to open is the finding
             self.add(
-                f"{SIGNALS}: cannot be opened ({err.__class__.__name__}: {err}); "
-                "signal checks skipped"
+                f"{name}: cannot be opened ({err.__class__.__name__}: {err}); "
+                f"{label} checks skipped"
             )
             return None
-        shape = (m["n_cases"], len(m["channels"]), m["n_samples"])
-        chunks = (m["batch_size"], len(m["channels"]), m["n_samples"])
+        n_second = len(m["tachometers"] if name == TACHOMETER else m["channels"])
+        shape = (m["n_cases"], n_second, m["n_samples"])
+        chunks = (m["batch_size"], max(n_second, 1), m["n_samples"])
         wrong = []
         if tuple(arr.shape) != shape:
             wrong.append(f"shape {tuple(arr.shape)} is not {shape}")
@@ -234,8 +250,7 @@ class _Checker:
             wrong.append(f"fill value {fill!r} is not NaN")
         if wrong:
             self.add(
-                f"{SIGNALS}: {'; '.join(wrong)} (manifest implies otherwise); signal "
-                "checks skipped"
+                f"{name}: {'; '.join(wrong)} (manifest implies otherwise); {label} checks skipped"
             )
             return None
         return arr
@@ -291,14 +306,50 @@ class _Checker:
         return index, arrays
 
     # ---------------------------------------------------------------- batches
+    def _check_region(
+        self, name: str, label: str, hash_key: str, arr, b: int, marker, ok_rows
+    ) -> list[str]:
+        """The checks of one batch's chunk of a per-batch array (acceleration or tachometer)."""
+        start, stop = self.bounds(b)
+        chunk_rel = self._chunk_rel(name, arr, b)
+        issues = []
+        has_chunk = chunk_rel in self.files
+        expect_chunk = arr.shape[1] > 0 and (
+            ok_rows.any() if ok_rows is not None else (marker is None or marker.get("n_ok", 1) != 0)
+        )
+        if not has_chunk and expect_chunk:
+            issues.append(f"{label} chunk {chunk_rel} is missing (reads back as fill value)")
+        try:
+            region = np.ascontiguousarray(arr[start:stop], dtype=np.float32)
+        except Exception as err:  # noqa: BLE001
+            issues.append(
+                f"{label} chunk {chunk_rel} is unreadable ({err.__class__.__name__}: {err})"
+            )
+            region = None
+        if region is not None:
+            if marker is not None and _sha256(region.tobytes()) != marker.get(hash_key):
+                issues.append(
+                    f"{label} region {start}..{stop - 1} sha256 does not match its commit marker"
+                )
+            if ok_rows is not None and has_chunk:
+                bad = [start + int(i) for i in np.flatnonzero(ok_rows) if np.isnan(region[i]).any()]
+                if bad:
+                    issues.append(f"{label} rows {bad} have status ok but hold fill values")
+        return issues
+
     def _check_batch(
-        self, b: int, signals, cond_index, ref_arrays, seen_ids: dict
+        self, b: int, arrays: dict, cond_index, ref_arrays, seen_ids: dict
     ) -> tuple[bool, set]:
-        """Check one committed batch; returns (valid, indices of the conditions it owns)."""
+        """Check one committed batch; returns (valid, indices of the conditions it owns).
+        ``arrays``: the per-batch arrays that opened (name -> array or None)."""
         marker_rel = f"commits/{batch_name('batch', b, '.json')}"
         frag_rel = f"cases/{batch_name('part', b, '.parquet')}"
         start, stop = self.bounds(b)
-        chunk_rel = self._chunk_rel(SIGNALS, signals, b) if signals is not None else None
+        chunk_rels = [
+            self._chunk_rel(name, arr, b)
+            for name, arr in arrays.items()
+            if arr is not None and arr.shape[1] > 0
+        ]
         issues: list[str] = []
         owned: set[int] = set()
         marker = None
@@ -316,7 +367,7 @@ class _Checker:
             ids = marker.get("case_ids")
             if not isinstance(ids, list) or len(ids) != stop - start:
                 issues.append(f"commit marker case_ids is not a list of {stop - start} ids")
-            for key in ("signals_sha256", "fragment_sha256"):
+            for key in ("signals_sha256", "tachometer_sha256", "fragment_sha256"):
                 if not isinstance(marker.get(key), str):
                     issues.append(f"commit marker has no {key}")
             refs = marker.get("references", [])
@@ -380,35 +431,12 @@ class _Checker:
             else None
         )
 
-        # the signals region
-        if signals is not None:
-            has_chunk = chunk_rel in self.files
-            expect_chunk = (
-                ok_rows.any()
-                if ok_rows is not None
-                else (marker is None or marker.get("n_ok", 1) != 0)
-            )
-            if not has_chunk and expect_chunk:
-                issues.append(f"signals chunk {chunk_rel} is missing (reads back as fill value)")
-            try:
-                region = np.ascontiguousarray(signals[start:stop], dtype=np.float32)
-            except Exception as err:  # noqa: BLE001
-                issues.append(
-                    f"signals chunk {chunk_rel} is unreadable ({err.__class__.__name__}: {err})"
+        # the acceleration and tachometer regions
+        for name, label, hash_key in BATCH_ARRAYS:
+            if arrays.get(name) is not None:
+                issues += self._check_region(
+                    name, label, hash_key, arrays[name], b, marker, ok_rows
                 )
-                region = None
-            if region is not None:
-                if marker is not None and _sha256(region.tobytes()) != marker.get("signals_sha256"):
-                    issues.append(
-                        f"signals region {start}..{stop - 1} sha256 does not match its "
-                        "commit marker"
-                    )
-                if ok_rows is not None and has_chunk:
-                    bad = [
-                        start + int(i) for i in np.flatnonzero(ok_rows) if np.isnan(region[i]).any()
-                    ]
-                    if bad:
-                        issues.append(f"signals rows {bad} have status ok but hold fill values")
 
         # the reference signatures it owns
         ref_rels = []
@@ -440,7 +468,7 @@ class _Checker:
             )
 
         if issues:
-            remove = [marker_rel, frag_rel] + ([chunk_rel] if chunk_rel else []) + ref_rels
+            remove = [marker_rel, frag_rel, *chunk_rels, *ref_rels]
             for text in issues:
                 self.add(f"batch {b}: {text}", remove=remove)
         return not issues, owned
@@ -461,7 +489,7 @@ class _Checker:
             return
         m = self.manifest
         n_batches = m["n_batches"]
-        signals = self._open_signals()
+        arrays = {name: self._open_batch_array(name, label) for name, label, _ in BATCH_ARRAYS}
         cond_index, ref_arrays = self._open_references()
 
         markers: dict[int, str] = {}
@@ -496,7 +524,7 @@ class _Checker:
         seen_ids: dict[str, int] = {}
         owned: set[int] = set()
         for b in sorted(markers):
-            _, refs = self._check_batch(b, signals, cond_index, ref_arrays, seen_ids)
+            _, refs = self._check_batch(b, arrays, cond_index, ref_arrays, seen_ids)
             owned |= refs
         self.n_committed = len(markers)
 
@@ -508,23 +536,32 @@ class _Checker:
                     remove=[f"cases/{name}"],
                 )
 
-        if signals is not None:
-            expected = {self._chunk_rel(SIGNALS, signals, b): b for b in range(n_batches)}
-            for rel in self._in("signals.zarr"):
-                full = f"signals.zarr/{rel}"
-                top = rel.split("/", 1)[0]
-                if rel in ("zarr.json", "acceleration/zarr.json") or rel.endswith(".tmp"):
-                    continue
-                if top in SIGNAL_COORDS:  # coordinate arrays, written once by the client
-                    continue
-                if full not in expected:
-                    self.add(f"{full}: unknown file in signals.zarr")
-                elif expected[full] not in markers:
-                    self.add(
-                        f"batch {expected[full]}: signals chunk {full} exists but the batch "
-                        "is not committed (partial write)",
-                        remove=[full],
-                    )
+        expected: dict[str, tuple[int, str]] = {}  # chunk -> (batch, label)
+        tops = {}  # top-level folder of signals.zarr -> whether its array opened
+        for name, label, _ in BATCH_ARRAYS:
+            arr = arrays[name]
+            tops[name.split("/", 1)[1]] = arr is not None
+            if arr is not None and arr.shape[1] > 0:
+                for b in range(n_batches):
+                    expected[self._chunk_rel(name, arr, b)] = (b, label)
+        for rel in self._in("signals.zarr"):
+            full = f"signals.zarr/{rel}"
+            top = rel.split("/", 1)[0]
+            if rel == "zarr.json" or rel.endswith(".tmp"):
+                continue
+            if top in SIGNAL_COORDS:  # coordinate arrays, written once by the client
+                continue
+            if top in tops and (rel == f"{top}/zarr.json" or not tops[top]):
+                continue  # its metadata; or an array already reported, whose chunks are not checked
+            if full not in expected:
+                self.add(f"{full}: unknown file in signals.zarr")
+            elif expected[full][0] not in markers:
+                b, label = expected[full]
+                self.add(
+                    f"batch {b}: {label} chunk {full} exists but the batch is not committed "
+                    "(partial write)",
+                    remove=[full],
+                )
         if ref_arrays is not None:
             n_cond = len(cond_index)
             for name, arr in ref_arrays.items():

@@ -2,7 +2,15 @@
 
 Pure functions over arrays: signals ``(..., n_time)`` (leading axes = cases, channels) in, one array
 ``(...)`` per indicator out. Which shaft and mesh the gear indicators refer to is the caller's input
-(the faulted mesh's pinion shaft, from the case's kinematics, as a tachometer would give it).
+(the monitored mesh's pinion shaft, from the case's kinematics).
+
+Everything that depends on the shaft angle is computed in the angle (order) domain from the
+tachometer, as a HUMS does: the record is resampled at uniform angle of the monitored shaft by
+computed order tracking (:mod:`.order_tracking`: tachometer pulse times, band-limited resampling),
+the TSA is the mean over its revolutions, and FE2 compares order spectra (Hann, resolution 1/R
+order), so mesh harmonics sit on bins whatever the speed and its variation. A record without a
+tachometer is tracked from ideal once-per-revolution pulses of the monitored shaft at its nominal
+speed, starting at t = 0 (valid only for a constant speed).
 """
 
 from __future__ import annotations
@@ -11,22 +19,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from . import gear, statistics, tsa
-from .fe2 import DEFAULT_REL_FLOOR, amplitude_spectrum, fe2_spectrum, line_amplitude_spectrum
+from .fe2 import DEFAULT_REL_FLOOR, fe2_spectrum, line_amplitude_spectrum
+from .order_tracking import angle_domain, order_spectrum
 
-#: FE2 band half-width about each mesh harmonic, Hz: wider than a window's main lobe at >= 1 s
-#: records (hann: +-2 bins), narrower than the closest sideband spacing (shaft B, 27 Hz)
-FE2_HALF_WIDTH_HZ = 5.0
+#: FE2 band half-width about each mesh harmonic, in orders of the monitored shaft: 5 Hz at its
+#: 101 Hz (6,060 rpm), wider than the Hann main lobe (+-1 bin = 1/R order), narrower than the
+#: closest sideband spacing (shaft B, 0.27 order)
+FE2_HALF_WIDTH_ORDERS = 0.05
 
 
 @dataclass(frozen=True)
 class GearSetup:
-    """What the spectral and gear indicators need: the monitored mesh and its pinion shaft."""
+    """What the spectral and gear indicators need: the monitored mesh, its pinion shaft, and how the
+    tachometer relates to that shaft."""
 
-    mesh_hz: float  # mesh frequency, Hz
+    mesh_hz: float  # mesh frequency at the nominal speed, Hz
     n_harmonics: int  # mesh harmonics summarised by FE2 bands
-    shaft_hz: float  # speed of the shaft the TSA is synchronised to, Hz
+    shaft_hz: float  # nominal speed of the shaft the TSA is synchronised to, Hz
     n_teeth: int  # teeth of the gear on that shaft
+    tach_ratio: float = 1.0  # revolutions of the monitored shaft per tachometer-shaft revolution
+    pulses_per_rev: int = 1  # tachometer pulses per tachometer-shaft revolution
 
 
 def indicator_names(n_harmonics: int) -> list[str]:
@@ -41,71 +55,107 @@ def statistics_set(x) -> dict[str, np.ndarray]:
     return statistics.summary(x)
 
 
+def nominal_pulses(n: int, fs: float, shaft_hz: float) -> np.ndarray:
+    """Ideal once-per-revolution pulse times (s) of a shaft at constant ``shaft_hz`` from t = 0,
+    within a record of ``n`` samples (for records without a tachometer)."""
+    return np.arange(int(np.floor((n - 1) / fs * shaft_hz)) + 1) / shaft_hz
+
+
+def angle_record(x, fs: float, setup: GearSetup, pulse_times=None, n_revs=None,
+                 n_points_per_rev=None) -> np.ndarray:
+    """The record at uniform angle of the monitored shaft, (..., R, P), from the tachometer's
+    ``pulse_times`` (s), or ideal pulses at the nominal speed when None."""
+    x = np.asarray(x, float)
+    if pulse_times is None:
+        pulses, ppr, ratio = nominal_pulses(x.shape[-1], fs, setup.shaft_hz), 1, 1.0
+    else:
+        pulses, ppr, ratio = pulse_times, setup.pulses_per_rev, setup.tach_ratio
+    return angle_domain(x, fs, pulses, ppr, ratio, n_points_per_rev, n_revs)
+
+
 @dataclass(frozen=True)
 class FE2Reference:
-    """A healthy reference reduced to what FE2 needs: its amplitude spectrum at the bins of the
-    mesh-harmonic bands, and the floor below which bins are excluded (``DEFAULT_REL_FLOOR`` times the
-    maximum of its full spectrum, as :func:`fe2_spectrum`)."""
+    """A healthy reference reduced to what FE2 needs: its order spectrum (``n_revs`` revolutions of
+    ``points_per_rev`` points) at the bins of the mesh-harmonic bands, and the floor below which bins
+    are excluded (``DEFAULT_REL_FLOOR`` times the maximum of its full spectrum, as
+    :func:`fe2_spectrum`)."""
 
-    bins: np.ndarray  # (n_sel,) indices into the amplitude spectrum
+    bins: np.ndarray  # (n_sel,) indices into the order spectrum
     band: np.ndarray  # (n_sel,) index of each bin's band
     amplitude: np.ndarray  # (..., n_sel)
     floor: np.ndarray  # (...,)
     n_bands: int
+    n_revs: int
+    points_per_rev: int
 
 
-def fe2_reference(x_ref, fs: float, setup: GearSetup) -> FE2Reference:
-    """Reduce a healthy reference record (..., n_time) for :func:`fe2_set`."""
-    freqs, amp = amplitude_spectrum(np.asarray(x_ref, float), fs)
-    centers = setup.mesh_hz * np.arange(1, setup.n_harmonics + 1)
-    dist = np.abs(freqs[None, :] - centers[:, None])
-    in_band = dist <= FE2_HALF_WIDTH_HZ * (1 + 1e-12)
+def _band_bins(setup: GearSetup, n_revs: int, points_per_rev: int):
+    orders = np.arange(n_revs * points_per_rev // 2 + 1) / n_revs
+    centers = setup.n_teeth * np.arange(1, setup.n_harmonics + 1)
+    in_band = np.abs(orders[None, :] - centers[:, None]) <= FE2_HALF_WIDTH_ORDERS * (1 + 1e-12)
     band, bins = np.nonzero(in_band)
-    return FE2Reference(
-        bins, band, amp[..., bins], DEFAULT_REL_FLOOR * amp.max(axis=-1), setup.n_harmonics
-    )
+    return band, bins
 
 
-def fe2_reference_from_lines(freqs_hz, amplitudes, fs: float, n: int, setup: GearSetup
-                             ) -> FE2Reference:
-    """:func:`fe2_reference` of a noise-free record given as its lines (frequencies, complex
-    amplitudes (..., n_lines)), in closed form (:func:`line_amplitude_spectrum`): the same numbers
-    without synthesising or transforming the record. The floor's maximum is taken over the band
-    bins and the bins around every line, where a line spectrum has its peaks."""
-    freqs = np.fft.rfftfreq(n, 1.0 / fs)
-    centers = setup.mesh_hz * np.arange(1, setup.n_harmonics + 1)
-    in_band = np.abs(freqs[None, :] - centers[:, None]) <= FE2_HALF_WIDTH_HZ * (1 + 1e-12)
-    band, bins = np.nonzero(in_band)
-    f = np.asarray(freqs_hz, float)
-    f = f[f < fs / 2]
-    near = np.rint(f * n / fs).astype(int)[:, None] + np.arange(-2, 3)
-    peaks = np.unique(np.clip(near, 0, freqs.size - 1))
-    lines = np.asarray(amplitudes)[..., : f.size]
-    amp = line_amplitude_spectrum(f, lines, fs, n, np.concatenate([bins, peaks]))
+def fe2_reference_from_angle(y_ref, setup: GearSetup) -> FE2Reference:
+    """Reduce a healthy angle-domain reference record (..., R, P) for :func:`fe2_set`."""
+    r, p = y_ref.shape[-2:]
+    _, amp = order_spectrum(y_ref)
+    band, bins = _band_bins(setup, r, p)
+    return FE2Reference(bins, band, amp[..., bins], DEFAULT_REL_FLOOR * amp.max(axis=-1),
+                        setup.n_harmonics, r, p)
+
+
+def fe2_reference(x_ref, fs: float, setup: GearSetup, pulse_times=None) -> FE2Reference:
+    """Reduce a healthy reference record (..., n_time) (and its tachometer's pulse times) for
+    :func:`fe2_set`."""
+    return fe2_reference_from_angle(angle_record(x_ref, fs, setup, pulse_times), setup)
+
+
+def fe2_reference_from_lines(orders, amplitudes, n_revs: int, points_per_rev: int,
+                             setup: GearSetup) -> FE2Reference:
+    """:func:`fe2_reference` of a noise-free constant-speed record given as its lines (orders of the
+    monitored shaft, complex amplitudes (..., n_lines)), in closed form (:func:`line_amplitude_spectrum`
+    in the angle domain: ``points_per_rev`` samples per revolution, ``n_revs`` revolutions). The floor's
+    maximum is taken over the band bins and the bins around every line, where a line spectrum has its
+    peaks."""
+    band, bins = _band_bins(setup, n_revs, points_per_rev)
+    o = np.asarray(orders, float)
+    o = o[o < points_per_rev / 2]
+    n = n_revs * points_per_rev
+    near = np.rint(o * n_revs).astype(int)[:, None] + np.arange(-2, 3)
+    peaks = np.unique(np.clip(near, 0, n // 2))
+    lines = np.asarray(amplitudes)[..., : o.size]
+    amp = line_amplitude_spectrum(o, lines, points_per_rev, n, np.concatenate([bins, peaks]))
     return FE2Reference(bins, band, amp[..., : bins.size], DEFAULT_REL_FLOOR * amp.max(axis=-1),
-                        setup.n_harmonics)
+                        setup.n_harmonics, n_revs, points_per_rev)
 
 
-def fe2_set(x, fs: float, reference: FE2Reference) -> dict[str, np.ndarray]:
-    """FE2 band maxima at each mesh harmonic (``fe2_h<k>``) and their maximum (``fe2_max``).
+def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
+    """FE2 band maxima at each mesh harmonic (``fe2_h<k>``) and their maximum (``fe2_max``) of an
+    angle-domain record (..., R', P) with R' >= the reference's R (its first R revolutions are used).
 
     Per bin ``FE2 = 100 ((s - r) / r)^2`` (:func:`fe2_spectrum`), bins where the reference is below
     its floor excluded; a band with no valid bin gives NaN.
     """
-    _, amp = amplitude_spectrum(np.asarray(x, float), fs)
+    if y.shape[-2] < reference.n_revs or y.shape[-1] != reference.points_per_rev:
+        raise InputError(
+            "x",
+            f"holds {y.shape[-2]} revolutions of {y.shape[-1]} points; the FE2 reference needs "
+            f"{reference.n_revs} of {reference.points_per_rev}",
+        )
+    _, amp = order_spectrum(y[..., : reference.n_revs, :])
     per_bin = fe2_spectrum(amp[..., reference.bins], reference.amplitude, floor=reference.floor)
     out = {}
     for k in range(reference.n_bands):
         vals = per_bin[..., reference.band == k]
         with np.errstate(all="ignore"):
-            out[f"fe2_h{k + 1}"] = (
+            best = (
                 np.nanmax(np.where(np.isnan(vals), -np.inf, vals), axis=-1)
                 if vals.shape[-1]
                 else np.full(vals.shape[:-1], np.nan)
             )
-        out[f"fe2_h{k + 1}"] = np.where(
-            np.isfinite(out[f"fe2_h{k + 1}"]), out[f"fe2_h{k + 1}"], np.nan
-        )
+        out[f"fe2_h{k + 1}"] = np.where(np.isfinite(best), best, np.nan)
     stacked = np.stack([out[f"fe2_h{k + 1}"] for k in range(reference.n_bands)], axis=-1)
     with np.errstate(all="ignore"):
         best = np.nanmax(np.where(np.isnan(stacked), -np.inf, stacked), axis=-1)
@@ -113,9 +163,15 @@ def fe2_set(x, fs: float, reference: FE2Reference) -> dict[str, np.ndarray]:
     return out
 
 
-def gear_set(x, fs: float, setup: GearSetup) -> dict[str, np.ndarray]:
-    """TSA-based gear indicators (Zakrajsek et al. 1993; Lebold et al. 2000)."""
-    avg = tsa.time_synchronous_average(x, fs, setup.shaft_hz)
+def fe2_set(x, fs: float, reference: FE2Reference, setup: GearSetup,
+            pulse_times=None) -> dict[str, np.ndarray]:
+    """:func:`fe2_set_angle` of a time record (..., n_time) and its tachometer's pulse times."""
+    y = angle_record(x, fs, setup, pulse_times, n_points_per_rev=reference.points_per_rev)
+    return fe2_set_angle(y, reference)
+
+
+def gear_set_tsa(avg, setup: GearSetup) -> dict[str, np.ndarray]:
+    """TSA-based gear indicators (Zakrajsek et al. 1993; Lebold et al. 2000) of a TSA (..., P)."""
     diff = tsa.difference_signal(avg, setup.n_teeth)
     reg = tsa.regular_signal(avg, setup.n_teeth)
     return {
@@ -128,18 +184,35 @@ def gear_set(x, fs: float, setup: GearSetup) -> dict[str, np.ndarray]:
     }
 
 
-def case_indicators(
-    x, fs: float, setup: GearSetup, reference: FE2Reference | None = None
-) -> dict[str, np.ndarray]:
-    """All indicators of :func:`indicator_names`; FE2 entries are NaN without a reference."""
+def gear_set(x, fs: float, setup: GearSetup, pulse_times=None) -> dict[str, np.ndarray]:
+    """:func:`gear_set_tsa` of the order-tracked TSA of a time record."""
+    return gear_set_tsa(angle_record(x, fs, setup, pulse_times).mean(axis=-2), setup)
+
+
+def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = None
+                     ) -> dict[str, np.ndarray]:
+    """All indicators of :func:`indicator_names` from a time record (..., n_time) and the same
+    record at uniform angle ``y`` (..., R, P) (:func:`angle_record`); FE2 entries are NaN without a
+    reference."""
     x = np.asarray(x, float)
     out = statistics_set(x)
     if reference is not None:
-        out.update(fe2_set(x, fs, reference))
+        out.update(fe2_set_angle(y, reference))
     else:
         nan = np.full(x.shape[:-1], np.nan)
         out.update(
             {k: nan for k in ["fe2_max"] + [f"fe2_h{k}" for k in range(1, setup.n_harmonics + 1)]}
         )
-    out.update(gear_set(x, fs, setup))
+    out.update(gear_set_tsa(y.mean(axis=-2), setup))
     return {k: out[k] for k in indicator_names(setup.n_harmonics)}
+
+
+def case_indicators(
+    x, fs: float, setup: GearSetup, reference: FE2Reference | None = None, pulse_times=None
+) -> dict[str, np.ndarray]:
+    """All indicators of :func:`indicator_names` of records (..., n_time); FE2 entries are NaN
+    without a reference. ``pulse_times``: the tachometer's (s), None for ideal pulses at the
+    nominal speed. The record is resampled at uniform angle once, for the TSA and for FE2."""
+    p = None if reference is None else reference.points_per_rev
+    y = angle_record(x, fs, setup, pulse_times, n_points_per_rev=p)
+    return angle_indicators(x, y, setup, reference)

@@ -27,7 +27,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from ..config.loader import load_config
 from ..errors import InputError
-from ..indicators.case import FE2_HALF_WIDTH_HZ, case_indicators, fe2_reference, fe2_set
+from ..indicators.case import FE2_HALF_WIDTH_ORDERS, case_indicators, fe2_reference, fe2_set
 from ..indicators.fe2 import amplitude_spectrum, fe2_spectrum
 from ..indicators.statistics import kurtosis, rms
 from ..model.build import build_model
@@ -356,7 +356,7 @@ def _fe2_max_healthy(sim, case, seeds, ref, setup) -> np.ndarray:
                 for s in seeds[start : start + _CHUNK]
             ]
         ).astype(float)
-        out.append(fe2_set(batch, FS_HZ, ref)["fe2_max"])
+        out.append(fe2_set(batch, FS_HZ, ref, setup)["fe2_max"])
     return np.concatenate(out)
 
 
@@ -527,7 +527,7 @@ def reproduce(out_dir, n_planets: int = 4, noise_g: float = 0.02, n_seeds: int =
     t_cal = time.perf_counter() - t_cal
     ind_worn = case_indicators(worn_noisy, FS_HZ, setup, ref)
     ind_normal = case_indicators(normal_noisy, FS_HZ, setup, ref)
-    clean_fe2 = fe2_set(worn, FS_HZ, ref)
+    clean_fe2 = fe2_set(worn, FS_HZ, ref, setup)
     fe2_worn_bins = fe2_spectrum(spectra["worn noisy"], ref_amp)
     fe2_healthy_bins = fe2_spectrum(spectra["normal noisy"], ref_amp)
     band_max = [float(ind_worn[f"fe2_h{h}"]) for h in range(1, setup.n_harmonics + 1)]
@@ -614,9 +614,10 @@ def reproduce(out_dir, n_planets: int = 4, noise_g: float = 0.02, n_seeds: int =
             f"{FALSE_ALARM_PERCENTILE:g}th percentile (numpy linear interpolation) of fe2_max over "
             f"{n_seeds} healthy records (seeds 0..{n_seeds - 1}) that differ only in measurement "
             f"noise ({noise_g:g} g rms, white Gaussian), each against the noise-free healthy "
-            f"reference; fe2_max = largest FE2 band maximum (+-{FE2_HALF_WIDTH_HZ:g} Hz) at the "
+            f"reference; fe2_max = largest FE2 band maximum (+-{FE2_HALF_WIDTH_ORDERS:g} order) "
+            f"of the order spectrum (Hann, order-tracked) at the "
             f"{setup.n_harmonics} bevel mesh harmonics below Nyquist, as case_indicators reports "
-            f"it; {RECORD_S:g} s records at {FS_HZ:g} Hz, Hann window. A healthy record exceeds "
+            f"it; {RECORD_S:g} s records at {FS_HZ:g} Hz. A healthy record exceeds "
             f"it with probability ~{1 - FALSE_ALARM_PERCENTILE / 100:.1g}. The worn record uses "
             f"seed {worn_seed}, not used for the threshold."
         ),

@@ -1,4 +1,6 @@
-"""Forcing models: a case becomes harmonic generalised loads ``f(t) = Re sum_k F_k exp(i w_k t) v``.
+"""Forcing models: a case becomes generalised loads at orders of the input-shaft angle,
+``f(t) = Re sum_k F_k exp(i rho_k phi(t)) v`` (``phi`` the input-shaft angle, ``rho_k`` the line's order;
+at constant speed ``rho_k phi = w_k t``).
 
 A forcing model is any object with ``excitations(model, case, kinematics) -> list[Excitation]``; the
 response machinery only sees load vectors, frequencies and complex amplitudes, so later faults
@@ -34,6 +36,9 @@ class Excitation:
         ``F_k`` in N: the load is ``Re sum_k F_k exp(i 2 pi f_k t)``.
     orders : ndarray of int, shape (n_h,)
         Harmonic number of each line (multiple of the mesh frequency).
+    input_orders : ndarray, shape (n_h,)
+        Order of each line in the input-shaft angle, ``rho_k``: its frequency is ``rho_k`` times the
+        input speed (bevel mesh harmonic h: ``h z_pinion |pinion speed / input speed|``).
     """
 
     load: str
@@ -41,6 +46,7 @@ class Excitation:
     frequencies_hz: np.ndarray
     amplitudes: np.ndarray
     orders: np.ndarray
+    input_orders: np.ndarray
 
 
 class ForcingModel(Protocol):
@@ -87,6 +93,9 @@ class MeshLoadForcing:
         a, b = wear_coefficients(self.load, case.wear_severity)
         orders = np.arange(1, a.size + 1)
         f_mesh = kin.mesh_frequencies_hz[self.load.mesh]
+        element = model.meshes[self.load.mesh]
+        pinion_shaft = element.nodes[0].split(":")[0]
+        mesh_order = element.teeth[0] * abs(model.spin_ratios.get(pinion_shaft, 0.0))
         scale = case.input_torque_nm / self.load.reference_torque_nm
         return [
             Excitation(
@@ -95,6 +104,7 @@ class MeshLoadForcing:
                 orders * f_mesh,
                 scale * (a - 1j * b),
                 orders,
+                orders * mesh_order,
             )
         ]
 

@@ -6,14 +6,19 @@ import numpy as np
 import xarray as xr
 
 from ..errors import InputError
-from ..indicators.case import GearSetup, case_indicators, fe2_reference
+from ..indicators.case import GearSetup, angle_record, case_indicators, fe2_reference_from_angle
+from ..indicators.order_tracking import pulse_times
 from ..model.build import Model
 from ..solve.kinematics import kinematics
+from .tachometer import Tachometer
 
 
-def gear_setup(model: Model, speed_rpm: float, fs_hz: float, mesh: str | None = None) -> GearSetup:
+def gear_setup(model: Model, speed_rpm: float, fs_hz: float, mesh: str | None = None,
+               tachometer=None) -> GearSetup:
     """The monitored mesh (default: the config's first mesh load, the spiral bevel) and its pinion
-    shaft; FE2 bands at the mesh harmonics the forcing excites below Nyquist."""
+    shaft; FE2 bands at the mesh harmonics the forcing excites below Nyquist. ``tachometer``: the
+    :class:`~cbmsynth.signals.tachometer.Tachometer` the record is order-tracked from (its shaft
+    and pulses per revolution), None for ideal pulses of the monitored shaft."""
     loads = model.config.forcing
     name = mesh or (loads[0].mesh if loads else next(iter(model.meshes), None))
     if name is None or name not in model.meshes:
@@ -26,13 +31,39 @@ def gear_setup(model: Model, speed_rpm: float, fs_hz: float, mesh: str | None = 
     n_harm = int(min(n_forced, np.ceil(fs_hz / 2 / f_mesh) - 1))
     if n_harm < 1:
         raise InputError("fs_hz", "too low to see the mesh frequency", fs_hz)
-    return GearSetup(f_mesh, n_harm, kin.shaft_speeds_hz[shaft], element.teeth[0])
+    if tachometer is None:
+        return GearSetup(f_mesh, n_harm, kin.shaft_speeds_hz[shaft], element.teeth[0])
+    ratios = model.spin_ratios
+    if not ratios.get(tachometer.shaft):
+        raise InputError("tachometer.shaft", "not a shaft of the model", tachometer.shaft)
+    return GearSetup(
+        f_mesh,
+        n_harm,
+        kin.shaft_speeds_hz[shaft],
+        element.teeth[0],
+        tach_ratio=abs(ratios[shaft] / ratios[tachometer.shaft]),
+        pulses_per_rev=tachometer.pulses_per_rev,
+    )
+
+
+def record_tachometer(ds: xr.Dataset):
+    """The first tachometer of a signal file as (Tachometer, pulse times s), or (None, None)."""
+    if "tachometer" not in ds or ds.sizes.get("tacho", 0) == 0:
+        return None, None
+    tach = Tachometer(
+        name=str(ds.tacho.values[0]),
+        shaft=str(ds.tacho_shaft.values[0]),
+        pulses_per_rev=int(ds.pulses_per_rev.values[0]),
+    )
+    wave = ds.tachometer.values[0].astype(float)
+    return tach, pulse_times(wave, float(ds.attrs["fs_hz"]), pulses_per_rev=tach.pulses_per_rev)
 
 
 def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | None = None) -> dict:
     """Indicators per channel of a signal file (as written by ``cbmsynth simulate``)."""
     fs = float(ds.attrs["fs_hz"])
-    setup = gear_setup(model, float(ds.attrs["input_speed_rpm"]), fs)
+    tach, pulses = record_tachometer(ds)
+    setup = gear_setup(model, float(ds.attrs["input_speed_rpm"]), fs, tachometer=tach)
     x = ds.acceleration.values.astype(float)
     ref = None
     if reference is not None:
@@ -47,8 +78,14 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
                     f"is at another operating condition ({key} "
                     f"{reference.attrs.get(key)} vs {ds.attrs.get(key)})",
                 )
-        ref = fe2_reference(reference.acceleration.values.astype(float), fs, setup)
-    values = case_indicators(x, fs, setup, ref)
+        ref_tach, ref_pulses = record_tachometer(reference)
+        ref_setup = gear_setup(model, float(reference.attrs["input_speed_rpm"]), fs,
+                               tachometer=ref_tach)
+        y_ref = angle_record(reference.acceleration.values.astype(float), fs, ref_setup,
+                             ref_pulses)
+        n_revs = min(y_ref.shape[-2], angle_record(x, fs, setup, pulses).shape[-2])
+        ref = fe2_reference_from_angle(y_ref[..., :n_revs, :], setup)
+    values = case_indicators(x, fs, setup, ref, pulses)
     channels = [str(c) for c in ds.channel.values]
     return {
         "setup": {
@@ -56,6 +93,10 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
             "shaft_hz": setup.shaft_hz,
             "n_teeth": setup.n_teeth,
             "fe2_harmonics": setup.n_harmonics,
+            "order_tracking": (
+                f"tachometer {tach.name} on shaft {tach.shaft}" if tach is not None
+                else "ideal pulses at the nominal speed (no tachometer in the file)"
+            ),
         },
         "channels": {
             c: {k: (None if np.isnan(v[i]) else float(v[i])) for k, v in values.items()}

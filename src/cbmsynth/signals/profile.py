@@ -30,6 +30,8 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .synthesis import phasors
+
 #: components of the ``random`` fluctuation: enough for a Gaussian-like amplitude distribution
 #: (kurtosis 3 - 1.5/N = 2.9), few enough to evaluate at every sample in well under a millisecond
 N_RANDOM = 16
@@ -142,6 +144,18 @@ class SpeedHistory:
             phi = phi + self.mean * (k @ (np.sin(arg) - np.sin(self.phases)[:, None])).reshape(
                 t.shape
             )
+        return phi
+
+    def angle_samples(self, fs_hz: float, n: int) -> np.ndarray:
+        """phi at the sample times ``arange(n) / fs_hz``: :meth:`angle` on a uniform grid, the
+        fluctuation's sines from phasor products (a few hundred exponentials per component instead
+        of n sines; round-off ~1e-15)."""
+        t = np.arange(n) / fs_hz
+        phi = self.w0 * t + 0.5 * (self.w1 - self.w0) * t * t / self.duration_s
+        if self.amplitudes.size:
+            k = self.amplitudes / (2 * np.pi * self.freqs_hz)
+            rot = phasors(self.freqs_hz, fs_hz, n) * np.exp(1j * self.phases)[:, None]
+            phi += self.mean * (k @ rot.imag - k @ np.sin(self.phases))
         return phi
 
     def acceleration(self, t) -> np.ndarray:

@@ -1,8 +1,18 @@
-"""Forced response of a model to its mesh loads, as accelerometer signals.
+"""Forced response of a model to its excitation lines, as accelerometer and tachometer signals.
 
-For one model and speed the receptance at the sensor rows is computed once (one complex solve per
-excitation line) and reused by every case that differs only in forcing amplitudes (wear, torque,
-noise seed); the signals are then exact sums of harmonics, synthesised in closed form.
+Every excitation line is an order ``rho`` of the input-shaft angle ``phi(t)``. The signal of channel
+``c`` is synthesised in the order domain, quasi-statically in the response:
+
+    x_c(t) = g(t) Re sum_k H_ck(rho_k w(t)) F_k exp(i rho_k phi(t)),
+
+``w`` the input speed, ``g = T(t)/T_mean`` the torque ripple (the mesh loads scale with torque), and
+``H_ck`` the steady-state acceleration per unit load at the line's instantaneous frequency, from the
+exact per-order modal response (:mod:`cbmsynth.solve.response`): one eigendecomposition per line order
+gives the response at any speed, so a case with its own speed costs a few pole-residue sums. At
+constant speed the sum is the exact steady state. With a varying speed it is the leading term of the
+slowly-varying (WKB) expansion; the next term is bounded by
+:func:`~cbmsynth.solve.response.quasi_static_error`, and a case above :data:`QUASI_STATIC_LIMIT` is
+refused (verified against a direct time integration in ``tests/test_transient_oracle.py``).
 """
 
 from __future__ import annotations
@@ -16,30 +26,54 @@ from .. import __version__
 from ..errors import InputError
 from ..model.build import Model
 from ..solve.damping import damping_matrix
-from ..solve.harmonic import receptance
 from ..solve.kinematics import kinematics
+from ..solve.response import order_response, quasi_static_error
 from .case import Case, SignalSettings
 from .forcing import default_forcing
+from .profile import torque_gain
 from .sensors import select_channels
-from .synthesis import STANDARD_GRAVITY, channel_noise, harmonic_sum, phasors, time_vector
+from .synthesis import (
+    STANDARD_GRAVITY,
+    channel_noise,
+    harmonic_sum,
+    interpolate_nodes,
+    order_phasors,
+    phasors,
+    time_vector,
+)
+from .tachometer import edge_times, waveform
+
+#: largest first-order (slowly-varying) correction accepted, relative to the steady-state modal
+#: response: the speed change of a line during a mode's decay time over the mode's half-power
+#: bandwidth (see :func:`~cbmsynth.solve.response.quasi_static_error`)
+QUASI_STATIC_LIMIT = 0.05
+#: relative accuracy of the line amplitudes interpolated between speed nodes and between the
+#: coarse time grid's points (checked on every record), of each line's largest amplitude: far below
+#: the quasi-static approximation's own error and the 1e-3 asked of the response
+NODE_TOLERANCE = 1e-5
+#: the same for the amplitudes' linear interpolation in time between coarse-grid points (smooth
+#: errors at the grid rate: sidebands 1e-4 below a line at most)
+TIME_TOLERANCE = 1e-4
 
 
 @dataclass(frozen=True)
 class ResponseBasis:
     """Acceleration per unit load amplitude of each excitation line at one speed.
 
-    ``accel[k, c]`` (m/s^2 per N): channel ``c`` response to a unit complex load on line ``k``
-    (``-w_k^2 H``). ``lines`` are (load name, order) pairs; ``freqs_hz`` their frequencies.
+    ``accel[k, c]`` (m/s^2 per N): channel ``c`` response to a unit complex load on line ``k``.
+    ``lines`` are (load name, harmonic) pairs; ``freqs_hz`` their frequencies, ``orders`` their
+    orders of the input-shaft angle.
     """
 
     speed_rpm: float
     freqs_hz: np.ndarray
     lines: tuple
     accel: np.ndarray
+    orders: np.ndarray
 
 
 class Simulator:
-    """Simulates cases of one model; caches the damping matrix and per-speed response bases.
+    """Simulates cases of one model; caches the damping matrix and the per-order modal responses.
 
     Parameters
     ----------
@@ -58,10 +92,13 @@ class Simulator:
         if not self.forcing:
             raise InputError("forcing", "the configuration defines no mesh loads")
         self.damping = damping_matrix(model)
-        self._bases: dict[float, ResponseBasis] = {}
-        self._phasor_cache: dict[tuple, np.ndarray] = {}
+        self._responses: dict = {}
+        self._phasor_cache: dict[tuple, tuple] = {}
         stages = model.stages
         self.n_planets = stages[0].n_planets if stages else None
+        # the main rotor turns with the planetary carrier (the mast); without a stage, the last shaft
+        mast = stages[0].carrier_body if stages else model.config.shafts[-1].name
+        self.mast_ratio = abs(model.spin_ratios.get(mast, 1.0))
 
     def _check(self, case: Case):
         if self.n_planets is not None and case.n_planets != self.n_planets:
@@ -73,33 +110,43 @@ class Simulator:
         kin = kinematics(self.model, case.input_speed_rpm)
         return [e for f in self.forcing for e in f.excitations(self.model, case, kin)]
 
-    def basis(self, case: Case, exc=None) -> ResponseBasis:
-        """The response basis at the case's speed (cached; amplitudes do not enter). ``exc``: the
-        case's excitations if the caller has them already."""
-        speed = float(case.input_speed_rpm)
-        if speed not in self._bases:
-            exc = self.excitations(case) if exc is None else exc
-            freqs = np.concatenate([e.frequencies_hz for e in exc])
-            lines = tuple((e.load, int(o)) for e in exc for o in e.orders)
-            m = self.model
-            accel = np.empty((freqs.size, self.rows.shape[0]), complex)
-            k = 0
-            g = m.gyroscopic(speed)
-            for e in exc:
-                h = receptance(
-                    m.M, self.damping, g, m.K, e.frequencies_hz, e.load_vector[:, None], self.rows
-                )[:, :, 0]
-                w = 2 * np.pi * e.frequencies_hz
-                accel[k : k + h.shape[0]] = -(w**2)[:, None] * h
-                k += h.shape[0]
-            _bounded_put(self._bases, speed, ResponseBasis(speed, freqs, lines, accel), 256)
-        return self._bases[speed]
+    def response(self, load: str, load_vector: np.ndarray, order: float):
+        """The exact modal response of one line order along one load path (cached)."""
+        key = (load, float(order))
+        if key not in self._responses:
+            self._responses[key] = order_response(
+                self.model, self.damping, float(order), load_vector, self.rows
+            )
+        return self._responses[key]
 
-    def _phasors(self, basis: ResponseBasis, keep, fs_hz: float, n: int):
-        """Real and imaginary phasor parts of the kept lines, cached for the latest few speeds."""
-        key = (basis.speed_rpm, fs_hz, n)
+    def _line_responses(self, exc) -> list:
+        return [self.response(e.load, e.load_vector, r) for e in exc for r in e.input_orders]
+
+    def basis(self, case: Case, exc=None) -> ResponseBasis:
+        """The response of every line at the case's (mean, or ramp-start) speed."""
+        exc = self.excitations(case) if exc is None else exc
+        speed = float(case.input_speed_rpm)
+        orders = np.concatenate([e.input_orders for e in exc]).astype(float)
+        freqs = orders * speed / 60.0
+        accel = np.stack(
+            [r.acceleration(f) for r, f in zip(self._line_responses(exc), freqs, strict=True)]
+        )
+        lines = tuple((e.load, int(o)) for e in exc for o in e.orders)
+        return ResponseBasis(speed, freqs, lines, accel, orders)
+
+    def amplitudes(self, case: Case) -> tuple[ResponseBasis, np.ndarray]:
+        """Complex acceleration amplitude of every line at every channel at the case's speed,
+        (n_lines, n_ch), m/s^2 (the steady state at constant speed and torque)."""
+        self._check(case)
+        exc = self.excitations(case)
+        basis = self.basis(case, exc)
+        amps = np.concatenate([e.amplitudes for e in exc])
+        return basis, basis.accel * amps[:, None]
+
+    def _phasors(self, freqs, fs_hz: float, n: int):
+        key = (tuple(freqs.tolist()), fs_hz, n)
         if key not in self._phasor_cache:
-            e = phasors(basis.freqs_hz[keep], fs_hz, n)
+            e = phasors(freqs, fs_hz, n)
             _bounded_put(
                 self._phasor_cache,
                 key,
@@ -108,49 +155,137 @@ class Simulator:
             )
         return self._phasor_cache[key]
 
-    def amplitudes(self, case: Case) -> tuple[ResponseBasis, np.ndarray]:
-        """Complex acceleration amplitude of every line at every channel, (n_lines, n_ch), m/s^2."""
+    def clean(self, case: Case) -> tuple[np.ndarray, dict]:
+        """Noise-free acceleration (n_ch, n_samples) float64, m/s^2, and metadata."""
         self._check(case)
+        sig: SignalSettings = case.signal
+        n, fs = sig.n_samples, sig.fs_hz
         exc = self.excitations(case)
-        basis = self.basis(case, exc)
-        amps = np.concatenate([e.amplitudes for e in exc])
-        return basis, basis.accel * amps[:, None]
+        responses = self._line_responses(exc)
+        orders = np.concatenate([e.input_orders for e in exc]).astype(float)
+        loads = np.concatenate([e.amplitudes for e in exc])
+        history = case.speed_history()
+        t = time_vector(fs, n)
+        if history.constant:
+            w_lo = w_hi = history.w0
+        else:
+            grid = _CoarseGrid(history, fs, n)
+            w_lo, w_hi = grid.speed_range
+        keep = orders * w_hi < np.pi * fs  # below Nyquist throughout the record
+        if not keep.any():
+            f_low = orders.min() * w_hi / (2 * np.pi)
+            raise InputError(
+                "signal.fs_hz",
+                f"too low for any excitation line (lowest {f_low:.1f} Hz needs fs > "
+                f"{2 * f_low:.1f})",
+                fs,
+            )
+        kept = [r for r, k in zip(responses, keep, strict=True) if k]
+        if history.constant:
+            freqs = orders[keep] * history.w0 / (2 * np.pi)
+            amp = np.stack([r.acceleration(f) for r, f in zip(kept, freqs, strict=True)])
+            amp = amp * loads[keep, None]
+            clean = harmonic_sum(amp.T, *self._phasors(freqs, fs, n))
+            phi = None
+            qs = 0.0
+        else:
+            rate = grid.max_rate
+            qs = max(
+                quasi_static_error(r, o * w_lo / (2 * np.pi), o * w_hi / (2 * np.pi),
+                                   o * rate / (2 * np.pi))
+                for r, o in zip(kept, orders[keep], strict=True)
+            )
+            if qs > QUASI_STATIC_LIMIT:
+                raise InputError(
+                    "profile",
+                    f"the speed changes too fast for the quasi-static response (first-order "
+                    f"correction {qs:.3g} > {QUASI_STATIC_LIMIT:g}: a line sweeps more than "
+                    f"{QUASI_STATIC_LIMIT:g} of a mode's half-power bandwidth within its decay "
+                    f"time); slow the ramp or the fluctuation",
+                    f"{history.w0 * 60 / (2 * np.pi):g} -> {history.w1 * 60 / (2 * np.pi):g} rpm, "
+                    f"max {rate * 60 / (2 * np.pi):.4g} rpm/s",
+                )
+            nodes, step, w_first = _speed_nodes(kept, orders[keep], w_lo, w_hi)
+            nodes = nodes * loads[keep, None]
+
+            def amplitude_at(speeds):  # (m,) rad/s -> (m, ch, lines)
+                return interpolate_nodes(nodes, (speeds - w_first) / step).transpose(0, 2, 1)
+
+            phi = history.angle_samples(fs, n)
+            clean = grid.synthesise(amplitude_at, order_phasors(orders[keep], phi))
+        if not case.profile.constant_torque:
+            if phi is None:
+                phi = history.w0 * t
+            clean = clean * torque_gain(case.profile, self.mast_ratio * phi)
+        f_mean = orders * history.mean / (2 * np.pi)
+        meta = {
+            "harmonics_hz": f_mean[keep].tolist(),
+            "dropped_harmonics_hz": f_mean[~keep].tolist(),
+            "orders": orders[keep].tolist(),
+            "quasi_static_error": qs,
+        }
+        return clean, meta
 
     def accelerations(self, case: Case) -> tuple[np.ndarray, dict]:
         """Signals (n_ch, n_samples) float32 in the case's units, and metadata."""
         sig: SignalSettings = case.signal
-        basis, amp = self.amplitudes(case)
-        keep = basis.freqs_hz < sig.fs_hz / 2
-        if not keep.any():
-            raise InputError(
-                "signal.fs_hz",
-                f"too low for any excitation line (lowest "
-                f"{basis.freqs_hz.min():.1f} Hz needs fs > {2 * basis.freqs_hz.min():.1f})",
-                sig.fs_hz,
-            )
-        n = sig.n_samples
-        clean = harmonic_sum(amp[keep].T, *self._phasors(basis, keep, sig.fs_hz, n))
+        clean, meta = self.clean(case)
         if sig.snr_db is not None:
             rms = np.sqrt(np.mean(clean**2, axis=1)) / 10 ** (sig.snr_db / 20)
         else:
             rms = np.full(len(self.channels), sig.noise_g * STANDARD_GRAVITY)
         signal = clean
         if np.any(rms > 0):
-            signal = clean + channel_noise(case.seed, len(self.channels), n, rms)
+            signal = clean + channel_noise(case.seed, len(self.channels), sig.n_samples, rms)
         if sig.units == "g":
             signal = signal / STANDARD_GRAVITY
-        meta = {
-            "harmonics_hz": basis.freqs_hz[keep].tolist(),
-            "dropped_harmonics_hz": basis.freqs_hz[~keep].tolist(),
-            "noise_rms_m_s2": rms.tolist(),
-        }
+        meta["noise_rms_m_s2"] = rms.tolist()
         return signal.astype(np.float32), meta
 
+    def tachometer_ratio(self, index: int, tach) -> float:
+        ratio = self.model.spin_ratios.get(tach.shaft)
+        if ratio is None or ratio == 0:
+            known = ", ".join(s.name for s in self.model.config.shafts)
+            raise InputError(
+                f"signal.tachometers.{index}.shaft", f"not a shaft of the model ({known})",
+                tach.shaft,
+            )
+        return abs(ratio)
+
+    def tachometers(self, case: Case) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Tachometer waveforms (n_tach, n_samples) float32, V, and each one's trigger times, s."""
+        sig = case.signal
+        history = case.speed_history()
+        n, fs = sig.n_samples, sig.fs_hz
+        out = np.zeros((len(sig.tachometers), n), np.float32)
+        edges = []
+        for i, tach in enumerate(sig.tachometers):
+            ratio = self.tachometer_ratio(i, tach)
+            w_hi = history.mean * ratio * (
+                1 + float(np.abs(history.amplitudes).sum())
+            ) + abs(history.w1 - history.w0) * ratio
+            samples_per_pulse = 2 * np.pi * fs / (w_hi * tach.pulses_per_rev)
+            if samples_per_pulse * (1 - tach.duty) < 2 * tach.rise_samples + 2:
+                raise InputError(
+                    f"signal.tachometers.{i}.pulses_per_rev",
+                    f"too many pulses for fs_hz = {fs:g}: a pulse period of "
+                    f"{samples_per_pulse:.3g} samples cannot hold two {tach.rise_samples:g}-sample "
+                    "edges",
+                    tach.pulses_per_rev,
+                )
+            e = edge_times(history, ratio, tach, n / fs, case.seed, i)
+            edges.append(e)
+            out[i] = waveform(e, tach, fs, n)
+        return out, edges
+
     def simulate(self, case: Case) -> xr.Dataset:
-        """One case as an xarray Dataset ``acceleration(channel, time)``."""
+        """One case as an xarray Dataset: ``acceleration(channel, time)`` and
+        ``tachometer(tacho, time)``."""
         data, meta = self.accelerations(case)
+        tacho, _ = self.tachometers(case)
         sig = case.signal
         t = time_vector(sig.fs_hz, sig.n_samples)
+        prof = case.profile
         attrs = {
             "cbmsynth_version": __version__,
             "config": self.model.config.name,
@@ -163,6 +298,10 @@ class Simulator:
             "duration_s": sig.duration_s,
             "noise_g": sig.noise_g,
             "snr_db": "none" if sig.snr_db is None else sig.snr_db,
+            "profile": prof.model_dump_json(),
+            "speed_fluctuation_pct": prof.speed_fluctuation_pct,
+            "torque_fluctuation_pct": prof.torque_fluctuation_pct,
+            "quasi_static_error": meta["quasi_static_error"],
             "harmonics_hz": meta["harmonics_hz"],
             "dropped_harmonics_hz": meta["dropped_harmonics_hz"],
             "note": (
@@ -171,22 +310,102 @@ class Simulator:
                 else ""
             ),
         }
+        tachs = sig.tachometers
         return xr.Dataset(
             {
                 "acceleration": (
                     ("channel", "time"),
                     data,
                     {"units": sig.units, "long_name": "acceleration"},
-                )
+                ),
+                "tachometer": (
+                    ("tacho", "time"),
+                    tacho,
+                    {"units": "V", "long_name": "tachometer pulse train"},
+                ),
             },
             coords={
                 "channel": _strings(c.name for c in self.channels),
                 "time": ("time", t, {"units": "s"}),
                 "node": ("channel", _strings(c.node for c in self.channels)),
                 "direction": ("channel", _strings(c.direction for c in self.channels)),
+                "tacho": _strings(x.name for x in tachs),
+                "tacho_shaft": ("tacho", _strings(x.shaft for x in tachs)),
+                "pulses_per_rev": ("tacho", np.array([x.pulses_per_rev for x in tachs], np.int64)),
+                "tacho_angle_deg": ("tacho", np.array([x.angle_deg for x in tachs], float)),
             },
             attrs=attrs,
         )
+
+
+def _speed_nodes(responses, orders, w_lo, w_hi):
+    """Responses of each line on a uniform grid of input speeds covering [w_lo, w_hi] (one node
+    beyond each end for the cubic), refined until the cubic between nodes is within
+    ``NODE_TOLERANCE`` of the exact response at every mid-node. Returns the nodes (n_nodes, lines,
+    ch), the step and the first node's speed (rad/s)."""
+    span = max(w_hi - w_lo, 1e-9 * w_hi)
+    step = 5e-4 * 0.5 * (w_lo + w_hi)  # 1/40 of a 2 % half-power bandwidth
+
+    def at(speeds):
+        return np.stack(
+            [r.acceleration(o * speeds / (2 * np.pi)) for r, o in zip(responses, orders,
+                                                                      strict=True)],
+            axis=1,
+        )
+
+    for _ in range(12):
+        n_nodes = int(np.ceil(span / step)) + 4
+        grid = w_lo - step + step * np.arange(n_nodes)
+        nodes, exact = at(grid), at(grid[1:-2] + 0.5 * step)
+        approx = interpolate_nodes(nodes, np.arange(1, n_nodes - 2) + 0.5)
+        scale = np.abs(nodes).max(axis=0, keepdims=True)
+        if np.all(np.abs(approx - exact) <= NODE_TOLERANCE * scale):
+            return nodes, step, grid[0]
+        step *= 0.5
+    raise ArithmeticError("the response could not be interpolated between speed nodes")
+
+
+class _CoarseGrid:
+    """The record's slowly varying quantities (speed, line amplitudes) on a coarse time grid of
+    every ``D`` samples; the amplitudes are linear between grid points, with ``D`` halved until the
+    interpolation error (a second difference / 8) is below ``TIME_TOLERANCE`` of each line's
+    largest amplitude. Only the phases need every sample."""
+
+    def __init__(self, history, fs: float, n: int, block: int = 64):
+        self.history, self.fs, self.n, self.block = history, fs, n, block
+        t = self._times(block)
+        w = history.speed(t)
+        # speed between grid points: within the grid's range up to the curvature over a block
+        slack = np.abs(np.diff(w, 2)).max() if w.size > 2 else 0.0
+        self.speed_range = (float(w.min() - slack), float(w.max() + slack))
+        rate = np.abs(history.acceleration(t))
+        self.max_rate = float(rate.max() + (np.abs(np.diff(rate)).max() if rate.size > 1 else 0))
+
+    def _times(self, block: int) -> np.ndarray:
+        m = -(-self.n // block) + 1
+        return np.arange(m) * (block / self.fs)
+
+    def synthesise(self, amplitude_at, phasors: np.ndarray) -> np.ndarray:
+        """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(speed)`` (m, ch, lines) and
+        ``E = phasors`` (lines, n)."""
+        block = self.block
+        while True:
+            amp = amplitude_at(self.history.speed(self._times(block)))
+            scale = np.abs(amp).max(axis=0, keepdims=True)
+            second = np.abs(np.diff(amp, 2, axis=0)).max(axis=0, keepdims=True) / 8
+            if block == 1 or np.all(second <= TIME_TOLERANCE * scale[0]):
+                break
+            block //= 2
+        n_lines, n = phasors.shape
+        m = amp.shape[0] - 1
+        e = np.zeros((n_lines, m * block), complex)
+        e[:, :n] = phasors
+        e = e.reshape(n_lines, m, block).transpose(1, 0, 2)
+        er, ei = np.ascontiguousarray(e.real), np.ascontiguousarray(e.imag)
+        a0, da = amp[:-1], np.diff(amp, axis=0)
+        frac = np.arange(block) / block
+        x = (a0.real @ er - a0.imag @ ei) + frac * (da.real @ er - da.imag @ ei)
+        return x.transpose(1, 0, 2).reshape(x.shape[1], -1)[:, :n]
 
 
 def simulate_many(model: Model, cases, channels=None) -> xr.Dataset:

@@ -21,17 +21,23 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import zarr
-from zarr.codecs import BloscCodec
+from zarr.codecs import BloscCodec, ZstdCodec
 
 from .. import __version__
 from ..catalog.lock import LOCK, CatalogLock
-from ..catalog.store import FORMAT_VERSION, MANIFEST, CatalogStore, is_local
+from ..catalog.store import (
+    FORMAT_VERSION,
+    MANIFEST,
+    CatalogStore,
+    format_version_problem,
+    is_local,
+)
 from ..config.loader import load_config
 from ..errors import InputError
 from ..model.build import build_model
 from ..signals.case import Case
 from ..signals.simulate import Simulator
-from .spec import SweepSpec, expand, load_spec, spec_hash
+from .spec import CONDITION_COLUMNS, SweepSpec, expand, load_spec, spec_hash
 from .worker import SweepPlan, run_batch
 
 DEFAULT_BATCH_SIZE = 16
@@ -75,7 +81,8 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
     """Resolve channels and line count, and fail early (before touching a catalog) on what would
     fail every case: an unknown channel, fs too low, a planet count that does not fit. Returns the
     channels, the number of excitation lines, and how many cases exceed the wear limit (those fail
-    individually and are recorded as failed)."""
+    individually and are recorded as failed). The tachometers are probed too (an unknown shaft, or
+    more pulses than fs resolves at the highest speed, would fail every case)."""
     channels, n_lines = None, 0
     limit = min((f.max_wear_severity for f in config.forcing), default=np.inf)
     for planets in sorted(cases["n_planets"].unique()):
@@ -92,11 +99,12 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
                 )
             )
             n_lines = max(n_lines, len(meta["harmonics_hz"]) + len(meta["dropped_harmonics_hz"]))
+            sim.tachometers(probe)  # constant speed: the profile's own limits fail per case
     return channels, n_lines, int((cases["wear_severity"] > limit).sum())
 
 
 def _conditions(cases: pd.DataFrame) -> pd.DataFrame:
-    cols = ["condition_id", "input_speed_rpm", "input_torque_nm", "n_planets"]
+    cols = ["condition_id", *CONDITION_COLUMNS]
     cond = cases[cols].drop_duplicates("condition_id").reset_index(drop=True)
     cond.insert(1, "index", np.arange(len(cond), dtype=np.int64))
     return cond
@@ -115,6 +123,7 @@ def _manifest(spec, config, plan, cases, status) -> dict:
         "batch_size": plan.batch_size,
         "n_batches": -(-len(cases) // plan.batch_size),
         "channels": list(plan.channels),
+        "tachometers": [t.name for t in spec.signal.tachometers],
         "fs_hz": spec.signal.fs_hz,
         "n_samples": spec.signal.n_samples,
         "n_lines": plan.n_lines,
@@ -141,19 +150,46 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions) -> N
             "fs_hz": spec.signal.fs_hz,
         },
     )
-    # coordinates, written once here (workers write only their acceleration chunks)
+    tachs = spec.signal.tachometers
+    signals.create_array(
+        "tachometer",
+        # pulse trains: 0 V and level_v but for the few samples of each linear edge, so the bytes
+        # are the edge values; plain zstd stores them at ~2.4 KB per case-second at 25.6 kHz
+        # (ratio 0.024), smaller and faster than blosc (measured on 16 x 1 x 25600 chunks: zstd-3
+        # 2.4 KB/case, 2.7 ms; blosc-zstd-shuffle 2.7 KB, 14 ms; blosc-lz4-shuffle 4.7 KB)
+        compressors=[ZstdCodec(level=3)],
+        shape=(len(cases), len(tachs), n_t),
+        chunks=(plan.batch_size, max(len(tachs), 1), n_t),
+        dtype="float32",
+        fill_value=np.nan,
+        dimension_names=("case", "tacho", "time"),
+        attributes={
+            "units": "V",
+            "long_name": "tachometer pulse train",
+            "fs_hz": spec.signal.fs_hz,
+            # the per-tachometer arrays are its (non-index) coordinates for xr.open_zarr
+            "coordinates": "tacho_shaft pulses_per_rev tacho_angle_deg",
+        },
+    )
+    # coordinates, written once here (workers write only their acceleration and tachometer chunks)
     coords = {
-        "case": np.asarray(cases["case_id"], dtype=str),
-        "channel": np.asarray(plan.channels, dtype=str),
-        "time": np.arange(n_t) / spec.signal.fs_hz,
+        "case": (np.asarray(cases["case_id"], dtype=str), "case"),
+        "channel": (np.asarray(plan.channels, dtype=str), "channel"),
+        "time": (np.arange(n_t) / spec.signal.fs_hz, "time"),
+        "tacho": (np.asarray([t.name for t in tachs], dtype=str), "tacho"),
+        "tacho_shaft": (np.asarray([t.shaft for t in tachs], dtype=str), "tacho"),
+        "pulses_per_rev": (np.asarray([t.pulses_per_rev for t in tachs], np.int64), "tacho"),
+        "tacho_angle_deg": (np.asarray([t.angle_deg for t in tachs], np.float64), "tacho"),
     }
-    for name, values in coords.items():
-        attrs = {"units": "s"} if name == "time" else {}
+    units = {"time": "s", "tacho_angle_deg": "deg"}
+    for name, (values, dim) in coords.items():
+        attrs = {"units": units[name]} if name in units else {}
         dtype = str if values.dtype.kind == "U" else values.dtype  # variable-length UTF-8
         array = signals.create_array(
-            name, shape=values.shape, dtype=dtype, dimension_names=(name,), attributes=attrs
+            name, shape=values.shape, dtype=dtype, dimension_names=(dim,), attributes=attrs
         )
-        array[:] = values
+        if values.size:
+            array[:] = values
     group = zarr.open_group(store.zarr_store("references.zarr"), mode="w")
     shape = (len(conditions), len(plan.channels), plan.n_lines)
     for name, units in (("line_amplitude", "m/s^2"), ("line_phase", "rad")):
@@ -197,7 +233,11 @@ def _check_existing(store: CatalogStore, manifest: dict, overwrite: bool) -> boo
         old = {}
     if overwrite:
         return False
-    for key in ("format_version", "spec_hash", "config_hash", "batch_size"):
+    old = old if isinstance(old, dict) else {}
+    problem = format_version_problem(old.get("format_version"))
+    if problem:
+        raise InputError("--catalog", problem, store.url)
+    for key in ("spec_hash", "config_hash", "batch_size"):
         if old.get(key) != manifest[key]:
             raise InputError(
                 "--catalog",
@@ -311,6 +351,7 @@ def run_sweep(
         batch_size,
         n_lines,
         len(config.forcing[0].normal_a) if config.forcing else 5,
+        profile=spec.profile.model_dump(mode="json"),
     )
     conditions = _conditions(cases)
     manifest = _manifest(spec, config, plan, cases, "running")

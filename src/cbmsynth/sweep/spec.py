@@ -13,7 +13,19 @@ either a full-factorial ``[grid]`` or a sampled ``[random]`` design::
     input_torque_nm = [262.6, 350.1]
     input_speed_rpm = [5454, 6060]
     n_planets = [3, 4]
+    speed_fluctuation_pct = [0.0, 0.5]    # optional operating-profile axes
+    torque_fluctuation_pct = [0.0]
     replicates = 2
+    [profile]                              # optional: the profile's fixed settings, every case
+    speed_fluctuation = "sine"
+    speed_fluctuation_hz = 2.0
+
+The operating profile of a case (:class:`~cbmsynth.signals.profile.OperatingProfile`) is split in
+two: its two amplitudes, ``speed_fluctuation_pct`` and ``torque_fluctuation_pct``, are sweep axes of
+the design (lists in ``[grid]``, ``[low, high]`` ranges in ``[random]``, default 0), and everything
+else (the fluctuation kind and frequency, a ramp, the mast ripple, the blade count) is the fixed
+``[profile]`` table (:class:`ProfileSpec`) shared by every case. Each value has exactly one place:
+the two amplitudes are refused in ``[profile]``.
 
 :func:`expand` turns a spec into one row per case. Every id and seed in that table is a hash of
 the case's own canonical parameters, never of its row position, so growing a grid, reordering its
@@ -31,15 +43,26 @@ from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
-from ..config.loader import parse_model, read_toml
+from ..config.loader import parse_model, read_toml, validation_message
 from ..errors import InputError
 from ..signals.case import Case, SignalSettings
+from ..signals.profile import OperatingProfile
 
 __all__ = [
     "GridSpec",
     "RandomSpec",
+    "ProfileSpec",
+    "PROFILE_AXES",
+    "operating_profile",
     "SweepSpec",
     "load_spec",
     "parse_spec",
@@ -58,6 +81,8 @@ CASE_COLUMNS: tuple[str, ...] = (
     "case_id",
     "input_speed_rpm",
     "input_torque_nm",
+    "speed_fluctuation_pct",
+    "torque_fluctuation_pct",
     "n_planets",
     "wear_severity",
     "replicate",
@@ -66,7 +91,20 @@ CASE_COLUMNS: tuple[str, ...] = (
     "condition_id",
 )
 
+#: The operating-profile fields that are sweep axes (the rest of the profile is ``[profile]``).
+PROFILE_AXES: tuple[str, ...] = ("speed_fluctuation_pct", "torque_fluctuation_pct")
+#: The case-table columns of the operating condition: healthy and worn cases share them.
+CONDITION_COLUMNS: tuple[str, ...] = (
+    "input_speed_rpm",
+    "input_torque_nm",
+    *PROFILE_AXES,
+    "n_planets",
+)
+
 _CONTINUOUS_AXES = ("input_speed_rpm", "input_torque_nm", "wear_severity")
+# the profile axes are drawn from their own random stream, so adding them left the draws of the
+# other axes (and so every random design written before them) unchanged
+_PROFILE_STREAM = 0xF1C7
 _SEED_BITS = 63  # seeds fit a signed 64-bit integer column (Parquet, pandas)
 _ID_CHARS = 16
 
@@ -76,10 +114,12 @@ _Speed = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
 _NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
 _Planets = Annotated[int, Field(ge=1, strict=True)]
 _Count = Annotated[int, Field(ge=1, strict=True)]
+_Pct = Annotated[float, Field(ge=0, lt=100, allow_inf_nan=False, strict=True)]
 #: cases in one sweep (its case table is held in memory by the client: ~1 KiB per case)
 MAX_CASES = 10_000_000
 
 _DEFAULTS = Case()  # the single value of an axis a spec leaves out
+_PROFILE = OperatingProfile()
 
 
 class _Frozen(BaseModel):
@@ -111,6 +151,15 @@ def _range(values: tuple[float, float]) -> tuple[float, float]:
     return values
 
 
+_GRID_AXES = (
+    "input_speed_rpm",
+    "input_torque_nm",
+    "n_planets",
+    "wear_severity",
+    *PROFILE_AXES,
+)
+
+
 class GridSpec(_Frozen):
     """A full-factorial design: every combination of the listed values, ``replicates`` times.
 
@@ -124,12 +173,19 @@ class GridSpec(_Frozen):
         Planet counts, each >= 1.
     wear_severity : tuple of float
         Wear severities, each >= 0 (0 is healthy).
+    speed_fluctuation_pct : tuple of float
+        Speed fluctuation amplitudes, % of the mean speed, each in [0, 100) (the kind and frequency
+        are the spec's ``[profile]``; see
+        :class:`~cbmsynth.signals.profile.OperatingProfile`).
+    torque_fluctuation_pct : tuple of float
+        Blade-passage torque ripple amplitudes, % of the mean torque, each in [0, 100).
     replicates : int
         Independent noise seeds per point, >= 1.
 
     Notes
     -----
-    An axis left out takes the single default value of :class:`~cbmsynth.signals.case.Case`.
+    An axis left out takes the single default value of :class:`~cbmsynth.signals.case.Case`
+    (of :class:`~cbmsynth.signals.profile.OperatingProfile` for the two profile axes: 0).
     Lists must be non-empty and without duplicates (a duplicate would be the same case twice).
     """
 
@@ -137,29 +193,24 @@ class GridSpec(_Frozen):
     input_torque_nm: tuple[_NonNeg, ...] = (_DEFAULTS.input_torque_nm,)
     n_planets: tuple[_Planets, ...] = (_DEFAULTS.n_planets,)
     wear_severity: tuple[_NonNeg, ...] = (_DEFAULTS.wear_severity,)
+    speed_fluctuation_pct: tuple[_Pct, ...] = (_PROFILE.speed_fluctuation_pct,)
+    torque_fluctuation_pct: tuple[_Pct, ...] = (_PROFILE.torque_fluctuation_pct,)
     replicates: _Count = 1
 
-    @field_validator(
-        "input_speed_rpm", "input_torque_nm", "n_planets", "wear_severity", mode="before"
-    )
+    @field_validator(*_GRID_AXES, mode="before")
     @classmethod
     def _is_list(cls, values):
         return _list(values, "expected a list of values, e.g. [1.0, 2.0]")
 
-    @field_validator("input_speed_rpm", "input_torque_nm", "n_planets", "wear_severity")
+    @field_validator(*_GRID_AXES)
     @classmethod
     def _check_values(cls, values):
         return _distinct(values)
 
     @property
     def n_points(self) -> int:
-        """Number of distinct (speed, torque, planets, wear) points."""
-        return (
-            len(self.input_speed_rpm)
-            * len(self.input_torque_nm)
-            * len(self.n_planets)
-            * len(self.wear_severity)
-        )
+        """Number of distinct (speed, torque, fluctuations, planets, wear) points."""
+        return int(np.prod([len(getattr(self, axis)) for axis in _GRID_AXES]))
 
 
 class RandomSpec(_Frozen):
@@ -174,6 +225,11 @@ class RandomSpec(_Frozen):
         point) or independent uniform draws.
     input_speed_rpm, input_torque_nm, wear_severity : tuple of (float, float)
         ``[low, high]`` range of each continuous axis (``low == high`` fixes the axis).
+    speed_fluctuation_pct, torque_fluctuation_pct : tuple of (float, float)
+        ``[low, high]`` ranges of the operating-profile amplitudes, % (in [0, 100); default
+        ``[0, 0]``). Sampled like the other continuous axes (stratified for a Latin hypercube),
+        from a random stream of their own: the speed, torque, wear and planet draws of a spec do
+        not depend on these two ranges.
     n_planets : tuple of int
         Choices, drawn with equal probability.
     replicates : int
@@ -185,10 +241,12 @@ class RandomSpec(_Frozen):
     input_speed_rpm: tuple[_Speed, _Speed] = (_DEFAULTS.input_speed_rpm,) * 2
     input_torque_nm: tuple[_NonNeg, _NonNeg] = (_DEFAULTS.input_torque_nm,) * 2
     wear_severity: tuple[_NonNeg, _NonNeg] = (_DEFAULTS.wear_severity,) * 2
+    speed_fluctuation_pct: tuple[_Pct, _Pct] = (_PROFILE.speed_fluctuation_pct,) * 2
+    torque_fluctuation_pct: tuple[_Pct, _Pct] = (_PROFILE.torque_fluctuation_pct,) * 2
     n_planets: tuple[_Planets, ...] = (_DEFAULTS.n_planets,)
     replicates: _Count = 1
 
-    @field_validator(*_CONTINUOUS_AXES, mode="before")
+    @field_validator(*_CONTINUOUS_AXES, *PROFILE_AXES, mode="before")
     @classmethod
     def _is_pair(cls, values):
         values = _list(values, "expected a [low, high] range")
@@ -201,7 +259,7 @@ class RandomSpec(_Frozen):
     def _is_choices(cls, values):
         return _list(values, "expected a list of choices, e.g. [3, 4]")
 
-    @field_validator(*_CONTINUOUS_AXES)
+    @field_validator(*_CONTINUOUS_AXES, *PROFILE_AXES)
     @classmethod
     def _check_range(cls, values):
         return _range(values)
@@ -213,13 +271,71 @@ class RandomSpec(_Frozen):
 
     @model_validator(mode="after")
     def _not_all_fixed(self):
-        fixed = all(getattr(self, a)[0] == getattr(self, a)[1] for a in _CONTINUOUS_AXES)
+        fixed = all(
+            getattr(self, a)[0] == getattr(self, a)[1] for a in (*_CONTINUOUS_AXES, *PROFILE_AXES)
+        )
         if fixed and len(self.n_planets) == 1 and self.n > 1:
             raise ValueError(
                 "every axis is fixed, so the n points would all be the same case; "
                 "widen a range or use [grid]"
             )
         return self
+
+
+class ProfileSpec(_Frozen):
+    """The fixed part of every case's operating profile: the spec's ``[profile]`` table.
+
+    The fields of :class:`~cbmsynth.signals.profile.OperatingProfile` except its two amplitudes,
+    ``speed_fluctuation_pct`` and ``torque_fluctuation_pct``, which are sweep axes (``[grid]`` or
+    ``[random]``). Every case gets ``OperatingProfile(**profile, speed_fluctuation_pct=...,
+    torque_fluctuation_pct=...)`` (:func:`operating_profile`). Defaults: those of
+    ``OperatingProfile`` (constant speed and torque with the axes at 0).
+
+    Attributes
+    ----------
+    speed_fluctuation : {"sine", "random"}
+        Kind of speed fluctuation: one sine (``speed_fluctuation_pct`` its peak) or a band-limited
+        random multisine (``speed_fluctuation_pct`` its rms, from the case seed).
+    speed_fluctuation_hz : float
+        Sine: its frequency; random: its bandwidth, Hz, in (0, 1000].
+    ramp_to_rpm : float, optional
+        Input speed at the end of every record (a linear run-up or run-down from the case's speed).
+    torque_mast_pct : float
+        Once-per-mast-revolution torque ripple, peak, % of the mean torque, in [0, 100).
+    n_blades : int
+        Main-rotor blades: the order of the ``torque_fluctuation_pct`` ripple, in [1, 12].
+    """
+
+    speed_fluctuation: Literal["sine", "random"] = _PROFILE.speed_fluctuation
+    speed_fluctuation_hz: Annotated[
+        float, Field(gt=0, le=1000, allow_inf_nan=False, strict=True)
+    ] = _PROFILE.speed_fluctuation_hz
+    ramp_to_rpm: _Speed | None = _PROFILE.ramp_to_rpm
+    torque_mast_pct: _Pct = _PROFILE.torque_mast_pct
+    n_blades: Annotated[int, Field(ge=1, le=12, strict=True)] = _PROFILE.n_blades
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_axes(cls, data):
+        if isinstance(data, Mapping):
+            for axis in PROFILE_AXES:
+                if axis in data:
+                    raise ValueError(
+                        f"{axis} is a sweep axis: give it in [grid] (a list) or [random] (a "
+                        "[low, high] range), not in [profile]"
+                    )
+        return data
+
+
+def operating_profile(profile: ProfileSpec | Mapping, speed_pct, torque_pct) -> OperatingProfile:
+    """The :class:`~cbmsynth.signals.profile.OperatingProfile` of one case: the spec's fixed
+    ``[profile]`` (a :class:`ProfileSpec` or its ``model_dump``) with the case's two amplitudes."""
+    fixed = profile.model_dump() if isinstance(profile, ProfileSpec) else dict(profile)
+    return OperatingProfile(
+        **fixed,
+        speed_fluctuation_pct=_f(speed_pct),
+        torque_fluctuation_pct=_f(torque_pct),
+    )
 
 
 class SweepSpec(_Frozen):
@@ -235,6 +351,8 @@ class SweepSpec(_Frozen):
         Master seed (>= 0): random designs and every case's noise seed derive from it.
     signal : SignalSettings
         Sampling and measurement settings shared by every case.
+    profile : ProfileSpec
+        The fixed part of every case's operating profile (the amplitudes are design axes).
     grid : GridSpec or None
     random : RandomSpec or None
         Exactly one of the two.
@@ -244,6 +362,7 @@ class SweepSpec(_Frozen):
     model: Annotated[str, Field(min_length=1, strict=True)] = "oh58c"
     seed: Annotated[int, Field(ge=0, strict=True)] = 0
     signal: SignalSettings = SignalSettings()
+    profile: ProfileSpec = ProfileSpec()
     grid: GridSpec | None = None
     random: RandomSpec | None = None
 
@@ -253,6 +372,14 @@ class SweepSpec(_Frozen):
             raise ValueError(
                 "give exactly one of [grid] or [random]"
                 + (", not both" if self.grid is not None else "")
+            )
+        design = self.design
+        top = max(design.torque_fluctuation_pct)
+        if top + self.profile.torque_mast_pct >= 100:
+            where = "grid" if self.grid is not None else "random"
+            raise ValueError(
+                f"{where}.torque_fluctuation_pct {top:g} % + profile.torque_mast_pct "
+                f"{self.profile.torque_mast_pct:g} % takes the torque to zero or below"
             )
         if self.n_cases > MAX_CASES:
             raise ValueError(
@@ -347,18 +474,28 @@ def _f(x) -> float:
     return float(x) + 0.0
 
 
-def _point(speed, torque, planets, wear) -> dict:
+def _point(speed, torque, planets, wear, speed_pct, torque_pct) -> dict:
     return {
         "input_speed_rpm": _f(speed),
         "input_torque_nm": _f(torque),
         "n_planets": int(planets),
         "wear_severity": _f(wear),
+        "speed_fluctuation_pct": _f(speed_pct),
+        "torque_fluctuation_pct": _f(torque_pct),
     }
 
 
-def _case_seed(master: int, point: dict, replicate: int) -> int:
+def _case_seed(master: int, point: dict, profile: dict, replicate: int) -> int:
     digest = hashlib.sha256(
-        _canonical({"kind": "seed", "spec_seed": master, "replicate": replicate, **point}).encode()
+        _canonical(
+            {
+                "kind": "seed",
+                "spec_seed": master,
+                "replicate": replicate,
+                **point,
+                "profile": profile,
+            }
+        ).encode()
     ).digest()
     return int.from_bytes(digest[:8], "big") >> (64 - _SEED_BITS)
 
@@ -367,7 +504,12 @@ def _case_seed(master: int, point: dict, replicate: int) -> int:
 def _grid_points(grid: GridSpec) -> list[tuple]:
     return list(
         itertools.product(
-            grid.input_speed_rpm, grid.input_torque_nm, grid.n_planets, grid.wear_severity
+            grid.input_speed_rpm,
+            grid.input_torque_nm,
+            grid.n_planets,
+            grid.wear_severity,
+            grid.speed_fluctuation_pct,
+            grid.torque_fluctuation_pct,
         )
     )
 
@@ -393,12 +535,21 @@ def _random_points(rnd: RandomSpec, seed: int) -> list[tuple]:
         values[axis] = np.minimum(low + (high - low) * u[:, j], high)
     k = len(rnd.n_planets)
     planets = np.asarray(rnd.n_planets)[np.minimum((u[:, 3] * k).astype(int), k - 1)]
+    # the profile axes from a stream of their own (the draws above are those of every spec
+    # written before these axes existed)
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _PROFILE_STREAM]))
+    u = _unit_samples(rng, rnd.n, len(PROFILE_AXES), rnd.method)
+    for j, axis in enumerate(PROFILE_AXES):
+        low, high = getattr(rnd, axis)
+        values[axis] = np.minimum(low + (high - low) * u[:, j], high)
     return list(
         zip(
             values["input_speed_rpm"],
             values["input_torque_nm"],
             planets,
             values["wear_severity"],
+            values["speed_fluctuation_pct"],
+            values["torque_fluctuation_pct"],
             strict=True,
         )
     )
@@ -426,17 +577,22 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
         Columns :data:`CASE_COLUMNS`:
 
         - ``case_id`` (str): sha256 (16 hex chars) of the canonical JSON of the case's
-          parameters (speed, torque, planets, wear, replicate, seed, signal settings), the
-          ``model_hash`` and the ``format_version``; never of the row position.
-        - ``input_speed_rpm``, ``input_torque_nm``, ``wear_severity`` (float64),
-          ``n_planets``, ``replicate``, ``seed`` (int64).
-        - ``seed``: derived from ``spec.seed``, the point and the replicate, so a case keeps
-          its seed when the grid grows.
-        - ``point_id``: hash of (speed, torque, planets, wear): the group key of replicates.
-        - ``condition_id``: hash of (speed, torque, planets): shared by healthy and worn cases.
+          parameters (speed, torque, planets, wear, the two fluctuation amplitudes, the spec's
+          fixed ``[profile]``, replicate, seed, signal settings), the ``model_hash`` and the
+          ``format_version``; never of the row position.
+        - ``input_speed_rpm``, ``input_torque_nm``, ``speed_fluctuation_pct``,
+          ``torque_fluctuation_pct``, ``wear_severity`` (float64), ``n_planets``,
+          ``replicate``, ``seed`` (int64).
+        - ``seed``: derived from ``spec.seed``, the point (with the fixed profile) and the
+          replicate, so a case keeps its seed when the grid grows.
+        - ``point_id``: hash of (speed, torque, fluctuations, fixed profile, planets, wear): the
+          group key of replicates.
+        - ``condition_id``: hash of (speed, torque, fluctuations, fixed profile, planets): the
+          operating condition, shared by healthy and worn cases.
 
         Rows are sorted by ``n_planets``, ``input_speed_rpm``, ``input_torque_nm``,
-        ``wear_severity``, ``replicate`` (then ``case_id``), so the engine's model-key groups
+        ``speed_fluctuation_pct``, ``torque_fluctuation_pct``, ``wear_severity``, ``replicate``
+        (then ``case_id``), so the engine's model-key groups
         (:data:`model_key_columns`) are contiguous and the table does not depend on the order
         values were listed in. The same spec gives the identical table.
 
@@ -461,19 +617,21 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
     else:
         points = _random_points(design, spec.seed)
     signal = _signal_json(spec)
+    profile = spec.profile.model_dump(mode="json")
 
     rows = []
-    for speed, torque, planets, wear in points:
-        point = _point(speed, torque, planets, wear)
-        point_id = _sha256({"kind": "point", **point})[:_ID_CHARS]
-        condition = {k: point[k] for k in ("input_speed_rpm", "input_torque_nm", "n_planets")}
-        condition_id = _sha256({"kind": "condition", **condition})[:_ID_CHARS]
+    for values in points:
+        point = _point(*values)
+        point_id = _sha256({"kind": "point", **point, "profile": profile})[:_ID_CHARS]
+        condition = {k: point[k] for k in CONDITION_COLUMNS}
+        condition_id = _sha256({"kind": "condition", **condition, "profile": profile})[:_ID_CHARS]
         for replicate in range(design.replicates):
-            seed = _case_seed(spec.seed, point, replicate)
+            seed = _case_seed(spec.seed, point, profile, replicate)
             case_id = _sha256(
                 {
                     "kind": "case",
                     **point,
+                    "profile": profile,
                     "replicate": replicate,
                     "seed": seed,
                     "signal": signal,
@@ -486,6 +644,8 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
                     case_id,
                     point["input_speed_rpm"],
                     point["input_torque_nm"],
+                    point["speed_fluctuation_pct"],
+                    point["torque_fluctuation_pct"],
                     point["n_planets"],
                     point["wear_severity"],
                     replicate,
@@ -501,6 +661,8 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
             "case_id": object,
             "input_speed_rpm": "float64",
             "input_torque_nm": "float64",
+            "speed_fluctuation_pct": "float64",
+            "torque_fluctuation_pct": "float64",
             "n_planets": "int64",
             "wear_severity": "float64",
             "replicate": "int64",
@@ -514,6 +676,8 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
             "n_planets",
             "input_speed_rpm",
             "input_torque_nm",
+            "speed_fluctuation_pct",
+            "torque_fluctuation_pct",
             "wear_severity",
             "replicate",
             "case_id",
@@ -534,10 +698,10 @@ def case_from_row(row, spec: SweepSpec) -> Case:
     Parameters
     ----------
     row : mapping or pandas.Series or namedtuple
-        Gives ``input_speed_rpm``, ``input_torque_nm``, ``n_planets``, ``wear_severity`` and
-        ``seed`` (by key or attribute).
+        Gives ``input_speed_rpm``, ``input_torque_nm``, ``n_planets``, ``wear_severity``,
+        ``speed_fluctuation_pct``, ``torque_fluctuation_pct`` and ``seed`` (by key or attribute).
     spec : SweepSpec
-        Supplies the signal settings.
+        Supplies the signal settings and the fixed part of the operating profile.
 
     Returns
     -------
@@ -558,6 +722,12 @@ def case_from_row(row, spec: SweepSpec) -> Case:
             except AttributeError:
                 raise InputError(f"case.{name}", "missing from the row") from None
 
+    speed_pct, torque_pct = (float(get(axis)) for axis in PROFILE_AXES)
+    try:
+        profile = operating_profile(spec.profile, speed_pct, torque_pct)
+    except ValidationError as err:
+        loc, msg, value = validation_message(err)
+        raise InputError(f"case.profile.{loc}" if loc else "case.profile", msg, value) from None
     return Case.from_dict(
         {
             "input_speed_rpm": float(get("input_speed_rpm")),
@@ -565,6 +735,7 @@ def case_from_row(row, spec: SweepSpec) -> Case:
             "n_planets": int(get("n_planets")),
             "wear_severity": float(get("wear_severity")),
             "seed": int(get("seed")),
+            "profile": profile,
             "signal": spec.signal,
         }
     )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import io
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -19,18 +19,31 @@ import pyarrow.parquet as pq
 
 from .. import __version__
 from ..catalog.labels import labels
-from ..catalog.store import SIGNALS, CatalogStore, batch_name
+from ..catalog.store import SIGNALS, TACHOMETER, CatalogStore, batch_name
 from ..config.schema import TransmissionConfig
 from ..errors import CbmsynthError
-from ..indicators.case import case_indicators, fe2_reference_from_lines, indicator_names
+from ..indicators.case import (
+    angle_indicators,
+    angle_record,
+    fe2_reference_from_lines,
+    indicator_names,
+)
+from ..indicators.order_tracking import pulse_times
 from ..model.build import build_model
 from ..numerics import single_threaded
 from ..signals.case import Case, SignalSettings
 from ..signals.monitoring import gear_setup
 from ..signals.simulate import Simulator
 from ..signals.synthesis import STANDARD_GRAVITY
+from .spec import PROFILE_AXES, operating_profile
 
-CASE_PARAMETERS = ("input_speed_rpm", "input_torque_nm", "n_planets", "wear_severity")
+CASE_PARAMETERS = (
+    "input_speed_rpm",
+    "input_torque_nm",
+    "n_planets",
+    "wear_severity",
+    *PROFILE_AXES,
+)
 
 
 @dataclass(frozen=True)
@@ -45,6 +58,8 @@ class SweepPlan:
     batch_size: int
     n_lines: int
     n_harmonics: int = 5  #: FE2 bands (mesh harmonics) in the table, NaN where above Nyquist
+    #: the spec's fixed operating profile (``ProfileSpec.model_dump``); the amplitudes are per row
+    profile: dict = field(default_factory=dict)
 
     @property
     def indicator_columns(self) -> list[str]:
@@ -66,50 +81,79 @@ def _simulator(config_json: str, n_planets: int, channels: tuple[str, ...]) -> S
     return Simulator(model, channels)
 
 
-def case_of(row: dict, signal: dict) -> Case:
+def case_of(row: dict, signal: dict, profile: dict | None = None) -> Case:
+    """The case of one row of the case table (equal to :func:`~cbmsynth.sweep.spec.case_from_row`
+    of the same row and spec); ``profile`` is the spec's fixed ``[profile]`` as a dict."""
     return Case(
         input_speed_rpm=row["input_speed_rpm"],
         input_torque_nm=row["input_torque_nm"],
         n_planets=int(row["n_planets"]),
         wear_severity=row["wear_severity"],
         seed=int(row["seed"]),
+        profile=operating_profile(
+            profile or {}, row["speed_fluctuation_pct"], row["torque_fluctuation_pct"]
+        ),
         signal=SignalSettings(**signal),
     )
 
 
-def reference(sim: Simulator, case: Case, setup):
-    """The healthy, noise-free reference at the case's operating condition: its FE2 reference
-    (in closed form from its lines, in the case's units) and its line frequencies and complex
-    amplitudes in m/s^2 (the reference signature)."""
+def reference(sim: Simulator, case: Case):
+    """The healthy, noise-free reference at the case's operating condition (its mean speed, constant):
+    the lines' orders of the input shaft, frequencies (Hz) and complex amplitudes (n_lines, n_ch) in
+    m/s^2 (the reference signature)."""
     healthy = case.model_copy(update={"wear_severity": 0.0})
     basis, lines = sim.amplitudes(healthy)
+    return basis.orders, basis.freqs_hz, lines
+
+
+def fe2_reference_of(ref, case: Case, setup, n_revs: int, points_per_rev: int):
+    """The FE2 reference of a :func:`reference` signature for an angle record of ``n_revs``
+    revolutions of ``points_per_rev`` points, in the case's units."""
+    orders, _, lines = ref
     scale = STANDARD_GRAVITY if case.signal.units == "g" else 1.0
-    fe2_ref = fe2_reference_from_lines(basis.freqs_hz, lines.T / scale, case.signal.fs_hz,
-                                       case.signal.n_samples, setup)
-    return fe2_ref, basis.freqs_hz, lines
+    shaft_order = setup.shaft_hz / (case.input_speed_rpm / 60.0)  # monitored / input speed
+    return fe2_reference_from_lines(orders / shaft_order, lines.T / scale, n_revs,
+                                    points_per_rev, setup)
 
 
 def simulate_rows(plan: SweepPlan, rows: list[dict]):
-    """Signals (n, n_ch, n_t) float32, indicator columns, per-row status and error, and the reference
-    signatures of the rows' conditions (by condition_id)."""
-    n_t = SignalSettings(**plan.signal).n_samples
+    """Signals (n, n_ch, n_t) float32, tachometer waves (n, n_tach, n_t) float32 V, indicator
+    columns, per-row status and error, and the reference signatures of the rows' conditions (by
+    condition_id). A failed row's signals and waves are NaN."""
+    settings = SignalSettings(**plan.signal)
+    n_t = settings.n_samples
     data = np.full((len(rows), len(plan.channels), n_t), np.nan, np.float32)
+    tacho = np.full((len(rows), len(settings.tachometers), n_t), np.nan, np.float32)
     status = np.array(["ok"] * len(rows), dtype=object)
     error = np.array([""] * len(rows), dtype=object)
     columns: dict[str, np.ndarray] = {}
     references: dict[str, tuple] = {}
+    fe2_refs: dict[tuple, object] = {}
     for i, row in enumerate(rows):
         try:
-            case = case_of(row, plan.signal)
+            case = case_of(row, plan.signal, plan.profile)
             sim = _simulator(plan.config_json, case.n_planets, plan.channels)
             data[i], _ = sim.accelerations(case)
+            tacho[i], _edges = sim.tachometers(case)
             cid = row["condition_id"]
-            setup = gear_setup(sim.model, case.input_speed_rpm, case.signal.fs_hz)
-            if cid not in references:
-                references[cid] = reference(sim, case, setup)
-            values = case_indicators(
-                data[i].astype(float), case.signal.fs_hz, setup, references[cid][0]
+            fs = case.signal.fs_hz
+            # order tracking from the recorded tachometer waveform, as a HUMS does (none: ideal
+            # pulses at the nominal speed)
+            tach = settings.tachometers[0] if settings.tachometers else None
+            setup = gear_setup(sim.model, case.input_speed_rpm, fs, tachometer=tach)
+            pulses = (
+                pulse_times(tacho[i, 0].astype(float), fs, pulses_per_rev=tach.pulses_per_rev)
+                if tach is not None
+                else None
             )
+            x = data[i].astype(float)
+            y = angle_record(x, fs, setup, pulses)
+            if cid not in references:
+                references[cid] = reference(sim, case)
+            key = (cid, *y.shape[-2:])
+            if key not in fe2_refs:
+                fe2_refs[key] = fe2_reference_of(references[cid], case, setup, *y.shape[-2:])
+            values = angle_indicators(x, y, setup, fe2_refs[key])
             for name, v in values.items():
                 for c, channel in enumerate(plan.channels):
                     key = f"{name}__{channel}"
@@ -120,7 +164,8 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
             # a case that cannot be computed is recorded with its reason; the batch goes on
             status[i], error[i] = "failed", f"{err.__class__.__name__}: {err}"
             data[i] = np.nan
-    return data, columns, status, error, references
+            tacho[i] = np.nan
+    return data, tacho, columns, status, error, references
 
 
 def _fragment(plan: SweepPlan, batch: int, rows: list[dict], columns, status, error) -> bytes:
@@ -158,12 +203,14 @@ def run_batch(plan: SweepPlan, batch: int, rows: list[dict], owned_conditions: d
     t0 = time.perf_counter()
     store = CatalogStore(plan.url)
     with single_threaded():
-        data, columns, status, error, references = simulate_rows(plan, rows)
+        data, tacho, columns, status, error, references = simulate_rows(plan, rows)
     start, stop = plan.bounds(batch)
     if stop - start != len(rows):
         raise ValueError(f"batch {batch} expects {stop - start} rows, got {len(rows)}")
     signals = store.open_array(SIGNALS, mode="r+")
     signals[start:stop] = data
+    if tacho.shape[1]:  # a spec without tachometers has no tachometer chunks
+        store.open_array(TACHOMETER, mode="r+")[start:stop] = tacho
     if owned_conditions:
         amp = store.open_array("references.zarr/line_amplitude", mode="r+")
         phase = store.open_array("references.zarr/line_phase", mode="r+")
@@ -186,6 +233,7 @@ def run_batch(plan: SweepPlan, batch: int, rows: list[dict], owned_conditions: d
         "n_ok": int((status == "ok").sum()),
         "n_failed": int((status == "failed").sum()),
         "signals_sha256": hashlib.sha256(data.tobytes()).hexdigest(),
+        "tachometer_sha256": hashlib.sha256(tacho.tobytes()).hexdigest(),
         "fragment_sha256": hashlib.sha256(fragment).hexdigest(),
         "case_ids": [r["case_id"] for r in rows],
         "references": sorted(owned_conditions),

@@ -1,0 +1,545 @@
+"""Computed order tracking from a tachometer: pulse times, shaft angle, band-limited resampling at
+uniform shaft angle, the order-tracked TSA and the order spectrum.
+
+Signal flow::
+
+    tach (..., n) --pulse_times--> t_k (..., K)      rising-edge times, s
+    t_k --cubic spline theta(t)--> angle of the monitored shaft, inverted at uniform angle
+    x (..., n) --bandlimited_resample at those times--> angle_domain (..., R, P)
+                                                      --mean over R--> order_tracked_tsa (..., P)
+
+**Angle.** The tach shaft is at angle ``k / pulses_per_rev`` revolutions at pulse ``k`` (angle 0 =
+the first pulse); between pulses the angle is the not-a-knot cubic spline of angle against pulse
+time (computed order tracking, Fyfe & Munck 1997, who fit theta(t) by a quadratic through
+successive pulses; the spline is its smooth, C2 version). A shaft turning ``ratio`` times per tach
+revolution has angle ``ratio * theta_tach(t)``. Resampling needs the *inverse*, the time at given
+angles: it is solved by Newton's method on each spline piece (converged to < 1e-14 s), not by the
+usual shortcut of a second spline of time against angle. For a +-0.5 % speed fluctuation at 2 Hz
+(101 Hz shaft) the two differ by 2e-9 rev, 2 % of the error of either against the true angle
+(1e-7 rev); at +-5 % / 10 Hz the shortcut's error is 1.5 times larger (5.4e-5 vs 3.6e-5 rev).
+
+**Resampling** (:func:`bandlimited_resample`): a two-stage Kaiser-windowed-sinc interpolator. The
+cut-off is fs/2 in both stages; the design goal is that every component below 0.41 fs is
+reproduced to <= 1e-5 of its amplitude (gain error plus every image / alias, at any evaluation
+time), measured 4e-6 worst case (tests/indicators/test_order_tracking.py).
+
+1. x2 = x upsampled by 2: the even samples are x, the odd ones (half-sample points) the
+   48-tap windowed sinc ``sinc(j - 1/2) kaiser(beta=13.5)``, applied as one FFT correlation of the
+   record. Error <= 6e-7 below 0.41 fs (Kaiser design: 0.41 fs pass edge, 0.59 fs first image,
+   a 0.18 fs transition needs 2 L = (A - 8) / (2.285 * 2 pi * 0.18) taps, A = 120 dB -> 48).
+2. x2 is evaluated at the wanted times with the 12-tap windowed sinc ``sinc(tau) kaiser(tau / 6,
+   beta = 11)`` (tau in half-samples): at the 2x rate the band of interest ends at 0.205 and its
+   first image starts at 0.795, so a short kernel suffices (design bound 9.6e-6). Its phases form a
+   continuum: per tap, the weight as a function of the fractional position u in [0, 1) is a
+   degree-9 polynomial (Farrow structure; fitted to the kernel at 64 Chebyshev nodes, max weight
+   error 2e-8), so the weights of all points are one matrix product, without a gathered table.
+
+A single 40-tap stage meets the same bound (5.5e-6) but costs ~3x as much per case: the
+per-case cost is the number of (point, tap) weights, and the 2x stage, whose cost is an FFT pair
+independent of the speed, cuts them from 40 to 12 per point. Evaluation times must lie at least
+:data:`EDGE_SAMPLES` samples inside the record (both stages' taps inside it); others are refused.
+
+**TSA.** :func:`angle_domain` resamples whole revolutions of the monitored shaft inside the usable
+span; revolution ``r`` covers monitored angle ``[r, r + 1)`` counted from the first pulse, so the
+TSA's sample ``j`` is at angle ``2 pi j / P`` from the pulse and its DFT bin ``m`` is shaft order
+``m`` exactly (:func:`cbmsynth.indicators.tsa.regular_signal`, ``difference_signal``, ... apply
+unchanged). A revolution starting before the first usable time is skipped whole (the phase stays
+referenced to the first pulse).
+
+References
+----------
+Fyfe, K. R. & Munck, E. D. S. (1997), "Analysis of computed order tracking", Mech. Syst. Signal
+Process. 11(2), 187-205.
+Farrow, C. W. (1988), "A continuously variable digital delay element", Proc. IEEE ISCAS, 2641-2645.
+Kaiser, J. F. (1974), "Nonrecursive digital filter design using the I0-sinh window function",
+Proc. IEEE ISCAS, 20-23.
+McFadden, P. D. (1987), "A revised model for the extraction of periodic waveforms by time domain
+averaging", Mech. Syst. Signal Process. 1(1), 83-95.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import scipy.fft as _fft
+from scipy import sparse
+from scipy.interpolate import CubicSpline
+
+from cbmsynth.errors import InputError
+from cbmsynth.indicators.statistics import _as_signal, _positive, _positive_int
+
+__all__ = [
+    "EDGE_SAMPLES",
+    "pulse_times",
+    "bandlimited_resample",
+    "angle_domain",
+    "order_tracked_tsa",
+    "order_spectrum",
+]
+
+# ---------------------------------------------------------------------------------- design
+_L1, _BETA1 = 24, 13.5  # stage 1: half-sample interpolator, 2 * 24 taps at fs
+_L2, _BETA2 = 6, 11.0  # stage 2: 2 * 6 taps at 2 fs
+_DEGREE = 9  # Farrow polynomial degree of the stage-2 weights
+_T2 = 2 * _L2
+
+#: samples at each end of a record where no evaluation time may lie (both stages' taps inside)
+EDGE_SAMPLES = _L1 + _L2 // 2 + 1
+
+
+def _kaiser_sinc(tau, half_width, beta):
+    """``sinc(tau) I0(beta sqrt(1 - (tau/L)^2)) / I0(beta)`` for ``|tau| < L``, else 0."""
+    tau = np.asarray(tau, float)
+    arg = np.clip(1.0 - (tau / half_width) ** 2, 0.0, None)
+    return np.where(np.abs(tau) < half_width, np.sinc(tau) * np.i0(beta * np.sqrt(arg)), 0.0) / (
+        np.i0(beta)
+    )
+
+
+# stage 1: z[q] = sum_j h1[j] x[q + j] estimates x(q + 1/2), j = -L1 + 1 .. L1
+_J1 = np.arange(-_L1 + 1, _L1 + 1)
+_H1 = _kaiser_sinc(_J1 - 0.5, _L1, _BETA1)
+
+
+def _farrow_coefficients():
+    """(D + 1, T2): weight of tap k (2x-sample ``floor(s2) - L2 + 1 + k``) at fractional position
+    u is ``sum_q C[q, k] (2u - 1)^q``; Chebyshev interpolation at 64 nodes, converted to powers."""
+    nodes = np.cos(np.pi * (np.arange(64) + 0.5) / 64)  # v = 2u - 1 in (-1, 1)
+    u = (nodes + 1.0) / 2.0
+    w = _kaiser_sinc(np.arange(_T2)[None, :] - _L2 + 1 - u[:, None], _L2, _BETA2)
+    cheb = np.polynomial.chebyshev.chebfit(nodes, w, _DEGREE)  # (D + 1, T2)
+    return np.stack([np.polynomial.chebyshev.cheb2poly(cheb[:, k]) for k in range(_T2)], axis=1)
+
+
+_FARROW = _farrow_coefficients()
+_FARROW.setflags(write=False)
+_TAPS2 = np.arange(_T2, dtype=np.int32)
+
+
+@lru_cache(maxsize=16)
+def _stage1_spectrum(n_fft: int) -> np.ndarray:
+    """rfft-domain correlation with the stage-1 taps (a property of the fixed filter and the FFT
+    length, not of a case)."""
+    g = np.zeros(n_fft)
+    g[_J1 % n_fft] = _H1
+    spec = np.conj(_fft.rfft(g))
+    spec.setflags(write=False)
+    return spec
+
+
+def _upsample2(flat: np.ndarray) -> np.ndarray:
+    """(G, n) -> (G, 2n): even samples = x, odd samples = stage-1 interpolation at t + 1/(2 fs)
+    (valid from sample L1 - 1 to n - 1 - L1, the rest is never read)."""
+    g, n = flat.shape
+    n_fft = _fft.next_fast_len(n, real=True)  # circular wrap reaches only the unused ends
+    spec = _fft.rfft(flat, n_fft, axis=-1)
+    spec *= _stage1_spectrum(n_fft)
+    z = _fft.irfft(spec, n_fft, axis=-1, overwrite_x=True)
+    out = np.empty((g, 2 * n))
+    out[:, 0::2] = flat
+    out[:, 1::2] = z[:, :n]
+    return out
+
+
+def _operator(pos2: np.ndarray, n: int) -> sparse.csr_matrix:
+    """CSR (M, 2n): row m evaluates the 2x record at ``pos2[m]`` (2x-rate samples)."""
+    base = np.floor(pos2)
+    v = pos2 - base
+    v *= 2.0
+    v -= 1.0  # 2u - 1 in [-1, 1)
+    powers = np.empty((_DEGREE + 1, pos2.size))
+    powers[0] = 1.0
+    powers[1] = v
+    for q in range(2, _DEGREE + 1):
+        np.multiply(powers[q - 1], v, out=powers[q])
+    weights = powers.T @ _FARROW  # (M, T2), C order
+    first = base.astype(np.int32)
+    first -= _L2 - 1
+    cols = first[:, None] + _TAPS2
+    indptr = np.arange(0, pos2.size * _T2 + 1, _T2, dtype=np.int32)
+    return sparse.csr_matrix(
+        (weights.ravel(), cols.ravel(), indptr), shape=(pos2.size, 2 * n), copy=False
+    )
+
+
+#: evaluation points per operator: every temporary stays small (cache- and allocator-friendly)
+_CHUNK = 4096
+
+
+def _evaluate_into(x2: np.ndarray, pos2: np.ndarray, out: np.ndarray) -> None:
+    """out (G, M) = the 2x records x2 (G, 2n) at 2x-rate positions pos2 (M,)."""
+    op = _operator(pos2, x2.shape[-1] // 2)
+    for g in range(x2.shape[0]):
+        out[g] = op @ x2[g]
+
+
+# ---------------------------------------------------------------------------------- public API
+def pulse_times(tach, fs, threshold=None, pulses_per_rev=1):
+    """Rising-edge times of a tachometer waveform.
+
+    An edge is where the waveform crosses ``threshold`` upwards between samples ``i`` and
+    ``i + 1`` (``tach[i] < threshold <= tach[i+1]``); its time is the linear interpolation
+    ``t = (i + (threshold - tach[i]) / (tach[i+1] - tach[i])) / fs``, exact for a pulse whose rising
+    edge is linear over >= 2 samples around the threshold. A pulse already high at sample 0, or
+    still rising at the last sample, gives no edge.
+
+    Parameters
+    ----------
+    tach : array_like, shape (..., n_time)
+        Tachometer waveform, any unit (e.g. V), sampled at ``fs`` from t = 0.
+    fs : float
+        Sampling frequency, Hz, > 0.
+    threshold : float or array_like broadcastable to ``tach.shape[:-1]``, optional
+        Crossing level, unit of ``tach``. Default: midway between the low and high levels, taken
+        as the minimum and the maximum of each record.
+    pulses_per_rev : int, default 1
+        Pulses per revolution of the tach shaft; a record must hold at least ``pulses_per_rev + 1``
+        pulses (one revolution).
+
+    Returns
+    -------
+    ndarray, shape (..., K)
+        Edge times, s, increasing. ``K`` is the largest count of any record; a record with fewer
+        edges is padded at the end with NaN (a 1-D ``tach`` gives no padding).
+
+    Raises
+    ------
+    InputError
+        Non-finite or flat ``tach``, a threshold outside the waveform's range, fewer than
+        ``pulses_per_rev + 1`` (and at least 2) pulses in a record, bad ``fs``.
+    """
+    a = _as_signal(tach, "tach")
+    fs = _positive(fs, "fs")
+    ppr = _positive_int(pulses_per_rev, "pulses_per_rev")
+    lo, hi = a.min(axis=-1), a.max(axis=-1)
+    if np.any(hi <= lo):
+        raise InputError("tach", "flat signal: no pulses")
+    if threshold is None:
+        thr = 0.5 * (lo + hi)
+    else:
+        try:
+            thr = np.broadcast_to(np.asarray(threshold, float), lo.shape)
+        except (TypeError, ValueError) as exc:
+            raise InputError("threshold", "must be a number per record", threshold) from exc
+        if not np.all(np.isfinite(thr)) or np.any((thr <= lo) | (thr > hi)):
+            raise InputError("threshold", "must lie within each record's range", threshold)
+    flat = a.reshape(-1, a.shape[-1])
+    thr_flat = np.reshape(thr, (-1, 1))
+    above = flat >= thr_flat
+    rec, idx = np.nonzero(~above[:, :-1] & above[:, 1:])
+    counts = np.bincount(rec, minlength=flat.shape[0])
+    need = max(2, ppr + 1)
+    if counts.min() < need:
+        bad = int(np.argmin(counts))
+        where = f" (record {np.unravel_index(bad, a.shape[:-1])})" if a.ndim > 1 else ""
+        raise InputError(
+            "tach", f"fewer than {need} pulses{where}: need one tach revolution", int(counts[bad])
+        )
+    x0, x1 = flat[rec, idx], flat[rec, idx + 1]
+    times = (idx + (thr_flat[rec, 0] - x0) / (x1 - x0)) / fs
+    k = counts.max()
+    out = np.full((flat.shape[0], k), np.nan)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    out[rec, np.arange(rec.size) - starts[rec]] = times
+    return out.reshape(a.shape[:-1] + (k,))
+
+
+def bandlimited_resample(x, fs, t):
+    """Band-limited interpolation of a uniformly sampled record at arbitrary times.
+
+    Two-stage Kaiser-windowed-sinc interpolator (module docstring): components below 0.41 fs are
+    reproduced to <= 1e-5 of their amplitude at any time, images / aliases of them included.
+    Content between 0.41 fs and fs/2 is attenuated progressively (the transition band).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n_time)
+        Signal, any unit, sampled at ``fs`` from t = 0.
+    fs : float
+        Sampling frequency, Hz, > 0.
+    t : array_like, shape (m,)
+        Evaluation times, s, any order, each within
+        ``[EDGE_SAMPLES / fs, (n_time - 1 - EDGE_SAMPLES) / fs]``.
+
+    Returns
+    -------
+    ndarray, shape (..., m)
+        Unit of ``x``.
+
+    Raises
+    ------
+    InputError
+        Non-finite ``x`` or ``t``, a time outside the usable span, bad ``fs``.
+    """
+    a = _as_signal(x, "x", min_len=2 * EDGE_SAMPLES + 1)
+    fs = _positive(fs, "fs")
+    tt = np.asarray(t, dtype=float)
+    if tt.ndim != 1 or not np.all(np.isfinite(tt)):
+        raise InputError("t", "must be a finite 1-D array of times", tt.shape)
+    n = a.shape[-1]
+    pos = tt * fs
+    slack = 1e-9 * n  # round-off of t * fs
+    if tt.size and (pos.min() < EDGE_SAMPLES - slack or pos.max() > n - 1 - EDGE_SAMPLES + slack):
+        raise InputError(
+            "t",
+            f"times must lie in [{EDGE_SAMPLES / fs:.6g}, {(n - 1 - EDGE_SAMPLES) / fs:.6g}] s "
+            f"({EDGE_SAMPLES} samples inside the record)",
+            (float(tt.min()), float(tt.max())),
+        )
+    flat = a.reshape(-1, n)
+    x2 = _upsample2(flat)
+    out = np.empty((flat.shape[0], tt.size))
+    for start in range(0, tt.size, _CHUNK):
+        stop = min(start + _CHUNK, tt.size)
+        _evaluate_into(x2, 2.0 * pos[start:stop], out[:, start:stop])
+    return out.reshape(a.shape[:-1] + (tt.size,))
+
+
+def _check_pulses(times, ppr):
+    """Finite prefix of one record's pulse times: strictly increasing, >= max(2, ppr + 1)."""
+    k = int(np.count_nonzero(np.isfinite(times)))
+    if np.any(np.isinf(times)) or np.any(np.isfinite(times[k:])):
+        raise InputError("pulse_times", "must be finite (NaN allowed only as trailing padding)")
+    t = times[:k]
+    if k < max(2, ppr + 1):
+        raise InputError("pulse_times", f"fewer than {max(2, ppr + 1)} pulses", k)
+    if np.any(np.diff(t) <= 0):
+        raise InputError("pulse_times", "must be strictly increasing")
+    return t
+
+
+def _tach_angle(t, ppr):
+    """Cubic spline theta(t) of the tach shaft, rev, through (t_k, k / ppr), checked monotonic."""
+    spline = CubicSpline(t, np.arange(t.size) / ppr, bc_type="not-a-knot")
+    c3, c2, c1 = spline.c[0], spline.c[1], spline.c[2]
+    h = np.diff(t)
+    slope_end = c1 + h * (2.0 * c2 + 3.0 * c3 * h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.where(c3 != 0, -c2 / (3.0 * c3), -1.0)
+    inside = (vertex > 0) & (vertex < h)
+    slope_min = np.where(inside, c1 + vertex * (2.0 * c2 + 3.0 * c3 * vertex), np.inf)
+    if min(c1.min(), slope_end.min(), slope_min.min()) <= 0:
+        raise InputError(
+            "pulse_times", "the spline through the pulses is not monotonic (irregular pulses?)"
+        )
+    return spline
+
+
+#: Newton stops when its last step is below this, s; the error left is then ~ |c2/c1| step^2,
+#: < 1e-15 s even for a speed changing by 10 % per revolution
+_NEWTON_STEP_TOL = 1e-8
+
+
+def _times_at(spline, ppr, theta):
+    """Times (s) at which the tach-angle spline equals ``theta`` (M,), rev, inside its span.
+
+    Pulse ``k`` is at angle ``k / ppr`` exactly, so the spline piece of each angle is
+    ``floor(theta ppr)``; on it Newton's method solves ``c3 tau^3 + c2 tau^2 + c1 tau = d`` from
+    the secant guess (exact at both ends of the piece), converging quadratically in 1-3 steps.
+    """
+    knots = spline.x
+    i = (theta * ppr).astype(np.intp)  # theta >= 0: truncation is floor
+    np.clip(i, 0, knots.size - 2, out=i)
+    d = theta - i / ppr  # rev past knot i
+    c3, c2, c1 = spline.c[0].take(i), spline.c[1].take(i), spline.c[2].take(i)
+    tau = d * ppr
+    tau *= np.diff(knots).take(i)
+    for _ in range(30):
+        q = c3 * tau
+        p = q + c2
+        p *= tau
+        p += c1  # c1 + c2 tau + c3 tau^2
+        q *= 2.0
+        q += c2
+        q *= tau
+        q += p  # derivative c1 + 2 c2 tau + 3 c3 tau^2
+        p *= tau
+        p -= d  # residual
+        p /= q
+        tau -= p
+        if np.abs(p).max() < _NEWTON_STEP_TOL:
+            break
+    else:  # pragma: no cover - a monotonic cubic converges in a few steps
+        raise InputError("pulse_times", "angle inversion did not converge")
+    tau += knots.take(i)
+    return tau
+
+
+def _revolution_plan(times, ppr, ratio, n, fs):
+    """(spline, first usable rev, usable revs, samples per monitored rev at the mean speed)."""
+    t = _check_pulses(times, ppr)
+    spline = _tach_angle(t, ppr)
+    t_lo = max(EDGE_SAMPLES / fs, t[0])
+    t_hi = min((n - 1 - EDGE_SAMPLES) / fs, t[-1])
+    if t_hi <= t_lo:
+        return spline, 0, 0, np.inf
+    th_lo, th_hi = ratio * spline(np.array([t_lo, t_hi]))
+    first = int(np.ceil(th_lo - 1e-9))
+    last = int(np.floor(th_hi + 1e-9))  # revolution r needs angles [r, r + 1]
+    spr = fs * (t[-1] - t[0]) / (ratio * (t.size - 1) / ppr)
+    return spline, first, max(last - first, 0), spr
+
+
+def angle_domain(
+    x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev=None, n_revs=None
+):
+    """The record resampled at uniform angle of the monitored shaft, one row per revolution.
+
+    ``y[..., r, j] = x(t(theta = r0 + r + j / P))`` with ``theta`` the monitored shaft's angle in
+    revolutions from the first tach pulse, ``t(theta)`` the inverse of
+    ``ratio * theta_tach(t)`` (module docstring) and :func:`bandlimited_resample` between samples.
+    ``r0`` is the first revolution wholly inside the usable span (the pulses' span and the record
+    less :data:`EDGE_SAMPLES` at each end).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n_time)
+        Signal, any unit, sampled at ``fs`` from t = 0.
+    fs : float
+        Sampling frequency, Hz, > 0.
+    pulse_times : array_like, shape (K,) or (..., K)
+        Tach pulse times, s (:func:`pulse_times`; trailing NaN padding allowed). A 1-D array serves
+        every record of ``x``; otherwise its leading axes broadcast against ``x.shape[:-1]``.
+    pulses_per_rev : int, default 1
+        Tach pulses per revolution of the tach shaft.
+    ratio : float, default 1
+        Revolutions of the monitored shaft per tach-shaft revolution, > 0.
+    n_points_per_rev : int, optional
+        Angular samples per revolution ``P`` (>= 4). Default: the next power of two >= the
+        samples per monitored revolution at the mean speed (of the slowest tach record).
+    n_revs : int, optional
+        Revolutions ``R``. Default: every usable revolution (the fewest of any tach record).
+
+    Returns
+    -------
+    ndarray, shape (..., n_revs, n_points_per_rev)
+        Unit of ``x``.
+
+    Raises
+    ------
+    InputError
+        Bad or non-finite input, fewer than 2 pulses, no usable revolution, ``n_revs`` larger
+        than available.
+    """
+    a = _as_signal(x, "x", min_len=2 * EDGE_SAMPLES + 1)
+    fs = _positive(fs, "fs")
+    ppr = _positive_int(pulses_per_rev, "pulses_per_rev")
+    ratio = _positive(ratio, "ratio")
+    try:
+        pt = np.asarray(pulse_times, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError("pulse_times", "must be a numeric array", pulse_times) from exc
+    if pt.ndim == 0:
+        raise InputError("pulse_times", "must have a pulse axis (shape (..., K))", pt.shape)
+    try:
+        lead = np.broadcast_shapes(a.shape[:-1], pt.shape[:-1])
+    except ValueError as exc:
+        raise InputError(
+            "pulse_times", f"leading axes do not broadcast against x's {a.shape[:-1]}", pt.shape
+        ) from exc
+    n = a.shape[-1]
+    tach_records = pt.reshape(-1, pt.shape[-1])
+    plans = [_revolution_plan(r, ppr, ratio, n, fs) for r in tach_records]
+    available = min(p[2] for p in plans)
+    if available < 1:
+        raise InputError(
+            "x", "no whole revolution inside the usable span (pulses and record ends)", n
+        )
+    if n_revs is None:
+        n_revs = available
+    else:
+        n_revs = _positive_int(n_revs, "n_revs")
+        if n_revs > available:
+            raise InputError("n_revs", f"only {available} usable revolutions", n_revs)
+    if n_points_per_rev is None:
+        spr = max(p[3] for p in plans)
+        p_pts = int(2 ** np.ceil(np.log2(max(spr, 4.0))))
+    else:
+        p_pts = _positive_int(n_points_per_rev, "n_points_per_rev", minimum=4)
+    frac = np.arange(p_pts) / p_pts
+    revs_per_chunk = max(1, _CHUNK // p_pts)
+    # which tach record each output record uses
+    which = np.broadcast_to(
+        np.arange(tach_records.shape[0]).reshape(pt.shape[:-1]), lead
+    ).ravel()
+    xb = np.broadcast_to(a, lead + (n,)).reshape(-1, n)
+    out = np.empty((xb.shape[0], n_revs * p_pts))
+    for k, (spline, first, _, _) in enumerate(plans):
+        rows = np.flatnonzero(which == k)
+        if rows.size == 0:
+            continue
+        res = out if rows.size == out.shape[0] else np.empty((rows.size, out.shape[1]))
+        x2 = _upsample2(xb[rows])
+        for r0 in range(0, n_revs, revs_per_chunk):
+            r1 = min(r0 + revs_per_chunk, n_revs)
+            theta = (first + np.arange(r0, r1))[:, None] + frac
+            theta /= ratio
+            pos2 = _times_at(spline, ppr, theta.ravel())
+            pos2 *= 2.0 * fs
+            _evaluate_into(x2, pos2, res[:, r0 * p_pts : r1 * p_pts])
+        if res is not out:
+            out[rows] = res
+    return out.reshape(lead + (n_revs, p_pts))
+
+
+def order_tracked_tsa(
+    x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev=None, n_revs=None
+):
+    """Time-synchronous average over whole revolutions of the monitored shaft, order-tracked.
+
+    ``tsa[..., j] = (1/R) sum_r angle_domain(...)[..., r, j]``: sample ``j`` is at angle
+    ``2 pi j / P`` from the first tach pulse (modulo whole revolutions), DFT bin ``m`` is shaft
+    order ``m``. Components at integer orders pass unchanged whatever the speed variation; noise
+    independent between revolutions has its rms reduced by ``1 / sqrt(R)`` (McFadden 1987).
+
+    Parameters are those of :func:`angle_domain`.
+
+    Returns
+    -------
+    ndarray, shape (..., n_points_per_rev)
+        One revolution, unit of ``x``.
+    """
+    y = angle_domain(x, fs, pulse_times, pulses_per_rev, ratio, n_points_per_rev, n_revs)
+    return y.mean(axis=-2)
+
+
+@lru_cache(maxsize=8)
+def _hann(n: int) -> np.ndarray:
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)  # periodic (DFT-even)
+    w.setflags(write=False)
+    return w
+
+
+def order_spectrum(x_angle):
+    """Single-sided amplitude spectrum per shaft order of an angle-domain record.
+
+    The ``R`` revolutions (``R P`` samples) are taken as one record, Hann-windowed (periodic form)
+    and transformed: ``amp_k = c_k |sum_n w_n y_n exp(-2 pi i k n / (R P))| / sum_n w_n``,
+    ``c_k = 2`` except at order 0 and the Nyquist order, where ``c_k = 1``. Bin ``k`` is order
+    ``k / R`` (resolution ``1/R``); a cosine of amplitude ``A`` at an integer order ``m`` reads
+    ``amp[m R] = A`` exactly (and ``A/2`` at the neighbouring bins, the Hann main lobe).
+
+    Parameters
+    ----------
+    x_angle : array_like, shape (..., n_revs, n_points_per_rev)
+        Angle-domain record (:func:`angle_domain`), any unit.
+
+    Returns
+    -------
+    orders : ndarray, shape (R P // 2 + 1,)
+        Shaft order of each bin.
+    amp : ndarray, shape (..., R P // 2 + 1)
+        Amplitude, unit of ``x_angle``.
+    """
+    a = _as_signal(x_angle, "x_angle", min_len=1)
+    if a.ndim < 2:
+        raise InputError("x_angle", "must have shape (..., n_revs, n_points_per_rev)", a.shape)
+    r, p = a.shape[-2:]
+    y = a.reshape(a.shape[:-2] + (r * p,))
+    w = _hann(r * p)
+    amp = np.abs(np.fft.rfft(y * w, axis=-1)) / w.sum()
+    amp[..., 1:] *= 2.0
+    if (r * p) % 2 == 0:
+        amp[..., -1] /= 2.0
+    return np.arange(amp.shape[-1]) / r, amp

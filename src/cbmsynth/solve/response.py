@@ -1,0 +1,314 @@
+"""Exact receptance of one excitation order at any speed: one eigendecomposition per order.
+
+Every excitation line is an order ``rho`` of the input-shaft angle, so its angular frequency is
+``w = rho Omega`` (``Omega``: input speed, rad/s) and the gyroscopic matrix it sees is
+``G = Omega G1 = (w / rho) G1``. The dynamic stiffness of :func:`cbmsynth.solve.harmonic.receptance`,
+``K - w^2 M + i w (C + G)``, becomes with ``s = i w`` (so ``i w^2 = -i s^2``)
+
+    Z(s) = s^2 (M - i G1 / rho) + s C + K,
+
+a quadratic matrix polynomial that does not depend on the speed: for a fixed order its poles and
+residues are computed once and give the exact steady-state response at every speed. (``Z`` has complex
+coefficients, so its poles do not come in conjugate pairs; only ``s = i w``, ``w > 0``, is physical. The
+line of order ``-rho`` at ``-w`` is the complex conjugate.)
+
+Method. In the mass-normalised undamped modes (``K Phi = M Phi W^2``, ``Phi^T M Phi = I``), with the
+rigid-body modes (zero stiffness) keeping only their velocity coordinate, so that no defective
+``lambda = 0`` appears, the state ``z = [W_f eta_f ; u = s eta]`` (size ``n_f + n``) obeys
+
+    s E z = A0 z + B0 f,    E = blockdiag(I, Mr),   Mr = I - i Phi^T G1 Phi / rho,
+    A0 = [[0, W_f P_f], [-[W_f; 0], -C_m]],   B0 = [0; Phi^T v],   C_m = Phi^T C Phi,
+
+(``P_f`` selects the flexible part of ``u``). Its norm is of the order of the highest natural
+frequency, not of ``max(K) / min(M)`` (the 1e15 N/m ring supports of oh58c do not swamp the low modes).
+``C`` is kept general (bearing dampers and modal damping, not assumed diagonal in the modes).
+
+``Mr`` is Hermitian with eigenvalues ``1 - g / rho``, ``g`` the (real) eigenvalues of ``i Phi^T G1 Phi``:
+a spinning disk contributes ``g = (spin ratio) I_p / I_t`` (about 2 for a thin disk), so for low orders
+(shaft and mast orders, ``rho`` ~ 0.05..2) ``Mr`` is indefinite and singular at ``rho = g``: the quadratic
+problem then loses poles to infinity while ``Z(i w)`` stays regular. When ``Mr`` is well conditioned the
+standard eigenproblem of ``E^-1 A0`` is used; otherwise the pencil ``(A0, E)`` is solved by QZ, and an
+eigenvalue at infinity becomes a constant (``direct``) velocity term. Both give, for the acceleration at
+the sensor rows per unit complex load,
+
+    a(s) = s (sum_j L_j R_j / (s - lambda_j) + D),
+
+``L = rows Phi [0 I] V`` (velocity rows of the eigenvectors), ``R = V^-1 E^-1 B0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..model.build import Model
+
+# a modal coordinate is rigid below this (as modal.modal_analysis: a decade above eigh's round-off floor)
+_RIGID_HZ = 0.05
+_RIGID_REL = 1e-7
+# above this condition number of Mr the pencil (A0, E) is solved by QZ instead of inverting Mr
+_MR_COND_MAX = 1e8
+
+
+@dataclass(frozen=True, eq=False)
+class ModalBasis:
+    """The speed- and order-independent part of :func:`order_response`, computed once per model.
+
+    Attributes
+    ----------
+    phi : ndarray, shape (n, n)
+        Mass-normalised undamped modes (``phi.T @ M @ phi = I``), columns by ascending frequency.
+    omega : ndarray, shape (n,)
+        Undamped natural frequencies, rad/s (0 for rigid-body modes).
+    flexible : ndarray of bool, shape (n,)
+        Modes with stiffness; the others are rigid and keep only a velocity coordinate.
+    damping : ndarray, shape (n, n)
+        ``phi.T @ C @ phi``, 1/s.
+    gyroscopic : ndarray, shape (n, n)
+        ``phi.T @ G1 @ phi`` (skew), per rad/s of input speed.
+    gyro_spectrum : ndarray, shape (n,)
+        Real eigenvalues ``g`` of ``i gyroscopic``: ``Mr`` is singular at ``rho = g``.
+    """
+
+    phi: np.ndarray
+    omega: np.ndarray
+    flexible: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    gyro_spectrum: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.phi.shape[0]
+
+    @property
+    def n_flex(self) -> int:
+        return int(self.flexible.sum())
+
+    @property
+    def n_state(self) -> int:
+        return self.n_flex + self.n
+
+    def stiffness_block(self) -> np.ndarray:
+        """``[[0, W_f P_f], [-[W_f; 0], 0]]``: the undamped, non-rotating part of ``A0``, shape
+        (n_state, n_state), rad/s."""
+        nf, n = self.n_flex, self.n
+        wf = self.omega[self.flexible]
+        a = np.zeros((nf + n, nf + n))
+        cols = nf + np.flatnonzero(self.flexible)
+        a[np.arange(nf), cols] = wf
+        a[cols, np.arange(nf)] = -wf
+        return a
+
+    def velocity_rows(self, rows: np.ndarray) -> np.ndarray:
+        """``rows Phi [0 I]``: the physical rows (n_out, n) read from the state, shape (n_out, n_state)."""
+        rows = np.atleast_2d(np.asarray(rows, float))
+        out = np.zeros((rows.shape[0], self.n_state))
+        out[:, self.n_flex :] = rows @ self.phi
+        return out
+
+    def load_state(self, load_vector: np.ndarray) -> np.ndarray:
+        """``[0; Phi^T v]``: a physical load (n,) as the state equation's input, shape (n_state,)."""
+        out = np.zeros(self.n_state)
+        out[self.n_flex :] = self.phi.T @ np.asarray(load_vector, float)
+        return out
+
+
+def modal_basis(model: Model, damping: np.ndarray | None = None) -> ModalBasis:
+    """The undamped modes of ``model`` and its damping and gyroscopic matrices in them.
+
+    Parameters
+    ----------
+    model : Model
+    damping : ndarray, shape (n_dof, n_dof), optional
+        Damping matrix (N s/m); default ``model.C`` (bearing dampers only). The forced response uses
+        :func:`cbmsynth.solve.damping.damping_matrix`.
+    """
+    c = model.C if damping is None else np.asarray(damping, float)
+    w2, phi = sla.eigh(model.K, model.M)
+    w = np.sqrt(np.clip(w2, 0.0, None))
+    flexible = w >= max(2 * np.pi * _RIGID_HZ, _RIGID_REL * w.max())
+    w = np.where(flexible, w, 0.0)
+    cm = phi.T @ c @ phi
+    gm = phi.T @ model.G1 @ phi
+    gm = 0.5 * (gm - gm.T)  # exactly skew (G1 is)
+    spectrum = sla.eigvalsh(1j * gm)
+    return ModalBasis(phi, w, flexible, 0.5 * (cm + cm.T), gm, spectrum)
+
+
+@dataclass(frozen=True)
+class OrderResponse:
+    """Acceleration at the sensor rows per unit complex load of one excitation order, at any speed.
+
+    ``a(w) = s (sum_j residues[:, j] / (s - poles[j]) + direct)``, ``s = i w``: exact for every line
+    frequency ``w = order * Omega > 0``, the gyroscopic matrix taken at the speed ``Omega = w / order``.
+
+    Attributes
+    ----------
+    order : float
+        Multiple of the input-shaft speed (> 0).
+    poles : ndarray of complex, shape (N,)
+        Eigenvalues of the order's state matrix, rad/s (not physical poles of any one speed; on the
+        order line ``s = i w`` they give the resonances: ``|i w - pole|`` small).
+    residues : ndarray of complex, shape (n_out, N)
+        Velocity residues (m/s per N, times rad/s).
+    direct : ndarray of complex, shape (n_out,)
+        Constant velocity term (m/s per N per rad/s) of eigenvalues at infinity; zero unless
+        ``M - i G1 / order`` is singular.
+    """
+
+    order: float
+    poles: np.ndarray
+    residues: np.ndarray
+    direct: np.ndarray
+
+    def acceleration(self, freqs_hz) -> np.ndarray:
+        """Acceleration (m/s^2 per N of unit complex load) at line frequencies ``freqs_hz``.
+
+        Parameters
+        ----------
+        freqs_hz : array_like, shape (...)
+            Line frequencies, Hz (> 0); the speed of each is ``2 pi f / order``.
+
+        Returns
+        -------
+        ndarray of complex, shape (..., n_out)
+            Equal to ``-w^2 receptance(M, C, G1 w / order, K, f, load, rows)``.
+        """
+        s = 2j * np.pi * np.asarray(freqs_hz, float)[..., None]
+        return (s / (s - self.poles)) @ self.residues.T + s * self.direct
+
+
+def order_response(
+    model: Model,
+    damping: np.ndarray | None,
+    order: float,
+    load_vector: np.ndarray,
+    rows: np.ndarray,
+    *,
+    basis: ModalBasis | None = None,
+    method: Literal["auto", "standard", "qz"] = "auto",
+) -> OrderResponse:
+    """Poles and residues of the acceleration response to a load of order ``order``.
+
+    Parameters
+    ----------
+    model : Model
+    damping : ndarray, shape (n_dof, n_dof) or None
+        Damping matrix (e.g. :func:`cbmsynth.solve.damping.damping_matrix`); None: ``model.C``.
+        Ignored when ``basis`` is given (the basis carries it).
+    order : float
+        Line frequency per unit input speed (> 0), e.g. ``19 k`` for the k-th spiral-bevel mesh
+        harmonic of oh58c.
+    load_vector : ndarray, shape (n_dof,)
+        Generalised load per newton (N, N m), e.g. ``-model.mesh_vector(mesh)``.
+    rows : ndarray, shape (n_out, n_dof) or (n_dof,)
+        Output rows (e.g. sensor directions); the response is ``rows @ q''``.
+    basis : ModalBasis, optional
+        :func:`modal_basis` of ``model`` and ``damping``, to share between orders.
+    method : {"auto", "standard", "qz"}
+        "standard": eigenproblem of ``E^-1 A0`` (needs ``Mr`` invertible); "qz": generalised
+        eigenproblem of the pencil (``A0``, ``E``), valid also when ``Mr`` is singular; "auto": standard
+        unless ``cond(Mr) > 1e8``.
+
+    Returns
+    -------
+    OrderResponse
+    """
+    rho = float(order)
+    if not np.isfinite(rho) or rho <= 0:
+        raise ValueError(f"order must be a finite number > 0, got {order!r}")
+    b = modal_basis(model, damping) if basis is None else basis
+    nf, n = b.n_flex, b.n
+    rows = np.atleast_2d(np.asarray(rows, float))
+    mr = np.eye(n) - (1j / rho) * b.gyroscopic
+    a0 = b.stiffness_block().astype(complex)
+    a0[nf:, nf:] = -b.damping
+    b0 = b.load_state(load_vector).astype(complex)
+    cv = b.velocity_rows(rows)
+    mr_eig = np.abs(1.0 - b.gyro_spectrum / rho)
+    mr_cond = mr_eig.max() / mr_eig.min() if mr_eig.min() > 0 else np.inf
+    if method == "auto":
+        method = "standard" if mr_cond <= _MR_COND_MAX else "qz"
+    if method == "standard":
+        if not np.isfinite(mr_cond):
+            raise np.linalg.LinAlgError(
+                f"M - i G1 / rho is singular at order {rho:.12g}; use method='qz'"
+            )
+        lu = sla.lu_factor(mr)
+        a = a0
+        a[nf:] = sla.lu_solve(lu, a0[nf:])
+        rhs = np.zeros_like(b0)
+        rhs[nf:] = sla.lu_solve(lu, b0[nf:])
+        lam, vec = sla.eig(a, overwrite_a=True, check_finite=False)
+        res = sla.solve(vec, rhs, check_finite=False)
+        direct = np.zeros(rows.shape[0], complex)
+        left = cv @ vec
+        return OrderResponse(rho, lam, left * res, direct)
+    if method != "qz":
+        raise ValueError(f"method must be 'auto', 'standard' or 'qz', got {method!r}")
+    return _qz_response(rho, a0, mr, b0, cv, nf)
+
+
+def _qz_response(rho, a0, mr, b0, cv, nf) -> OrderResponse:
+    """The pencil ``s E - A0`` by QZ. With ``beta A0 v = alpha E v`` (``|alpha|^2 + |beta|^2 = 1``)
+    both ``E v`` and ``A0 v`` are multiples of ``S_v = conj(beta) E v + conj(alpha) A0 v``:
+    ``(s E - A0) V = S diag(s beta - alpha)``, so ``(s E - A0)^-1 = V diag(1 / (s beta - alpha)) S^-1``
+    for a regular pencil whose infinite eigenvalues are semisimple (damping acting on the kernel of
+    ``Mr``; without damping there they are not, and S is singular: an error)."""
+    e = np.eye(a0.shape[0], dtype=complex)
+    e[nf:, nf:] = mr
+    (alpha, beta), vec = sla.eig(a0, e, homogeneous_eigvals=True, check_finite=False)
+    scale = np.hypot(np.abs(alpha), np.abs(beta))
+    alpha, beta = alpha / scale, beta / scale
+    s_mat = (e @ vec) * beta.conj() + (a0 @ vec) * alpha.conj()
+    if np.linalg.cond(s_mat) > 1e12:
+        raise np.linalg.LinAlgError(
+            f"the order-{rho:.12g} pencil is not diagonalisable (M - i G1 / rho singular where "
+            "there is no damping)"
+        )
+    res = cv @ vec * np.linalg.solve(s_mat, b0)
+    # beta ~ eps: an eigenvalue at (or numerically indistinguishable from) infinity
+    infinite = np.abs(beta) <= 1e-13
+    direct = -(res[:, infinite] / alpha[infinite]).sum(axis=1)
+    finite = ~infinite
+    return OrderResponse(rho, alpha[finite] / beta[finite], res[:, finite] / beta[finite], direct)
+
+
+def quasi_static_error(
+    response: OrderResponse, freq_lo_hz: float, freq_hi_hz: float, max_rate_hz_per_s: float
+) -> float:
+    """Relative size of the first neglected term of the quasi-static (slowly varying) synthesis.
+
+    The quasi-static synthesis takes the steady-state response at the instantaneous line frequency.
+    For one modal term ``eta' = lambda eta + exp(i phi(t))``, ``phi' = w(t)``, put
+    ``eta = a(t) exp(i phi)``: ``a' + i w a = lambda a + 1``, so ``a = (1 - a') / (i w - lambda)``. The
+    steady state ``a0 = 1 / (i w - lambda)`` has ``a0' = -i w' / (i w - lambda)^2``, and one iteration
+    gives ``a = a0 (1 + i w' / (i w - lambda)^2 + O(w'^2, w''))``: the relative correction is
+    ``|w'| / |i w - lambda|^2``. At resonance (``w = Im lambda``) it is ``|w'| / Re(lambda)^2``, twice
+    the ratio of the line's frequency change during the mode's decay time ``1 / |Re lambda|``,
+    ``|w'| / |Re lambda|``, to its half-power bandwidth ``2 |Re lambda|``: ``|w'| / (2 Re(lambda)^2)``.
+
+    Returns the maximum over the poles and over ``w`` in ``[2 pi lo, 2 pi hi]`` of
+    ``2 pi max_rate / |i w - lambda_j|^2``. Conservative: every pole counts fully, whatever its
+    participation in the response (a weakly excited mode in the band sets the bound as a strong one).
+
+    Parameters
+    ----------
+    response : OrderResponse
+    freq_lo_hz, freq_hi_hz : float
+        Band swept by the line, Hz.
+    max_rate_hz_per_s : float
+        Largest ``|df/dt|`` of the line in that band, Hz/s.
+    """
+    lo, hi = sorted((2 * np.pi * float(freq_lo_hz), 2 * np.pi * float(freq_hi_hz)))
+    poles = response.poles
+    # distance from Im(lambda) to the band, then to the pole itself
+    gap = np.clip(poles.imag, lo, hi) - poles.imag
+    d2 = poles.real**2 + gap**2
+    if d2.size == 0:
+        return 0.0
+    return float(2 * np.pi * abs(max_rate_hz_per_s) / d2.min())
