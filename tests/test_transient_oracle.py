@@ -1,5 +1,6 @@
 """The transient oracle (direct integration of the equations of motion) against independent solutions."""
 
+from math import factorial
 from types import SimpleNamespace
 
 import numpy as np
@@ -7,13 +8,22 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import transient_oracle as oracle
+from cbmsynth.numerics import single_threaded
 from cbmsynth.signals.sensors import select_channels
 from cbmsynth.solve.damping import damping_matrix, modal_damping_matrix
 from cbmsynth.solve.harmonic import receptance
 from cbmsynth.solve.response import modal_basis
 
 FS = 25600.0
-ORDERS = 19.0 * np.arange(1, 6)
+ORDERS = 19.0 * np.arange(1, 6)  # the spiral-bevel mesh harmonics of oh58c
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_blas_thread():
+    """Dense eigensolvers on a busy 2-core machine: two OpenBLAS threads competing with other
+    processes run ~10x slower than one (measured); one thread is also reproducible."""
+    with single_threaded():
+        yield
 
 
 def rel_rms(x, ref):
@@ -35,8 +45,6 @@ def test_phi_functions_match_quadrature():
     z = np.array([1e-6 + 2e-6j, 0.3 - 0.9j, -0.999, 1.0 + 0.01j, -4.0 + 30.0j, -300.0 + 5e3j])
     ph = oracle.phi_functions(z, 6)
     x = np.linspace(0.0, 1.0, 20001)
-    from math import factorial
-
     for k in range(1, 7):
         f = np.exp(np.outer(z, 1 - x)) * x ** (k - 1) / factorial(k - 1)
         # Simpson on a fine grid (the oscillatory one only loosely: 5e3 rad over 2e4 points)

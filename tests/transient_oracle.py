@@ -258,7 +258,7 @@ def integrate(
     orders,
     amplitudes,
     *,
-    block_s: float = 0.005,
+    block_s: float = 0.05,
     substeps: int | None = None,
     initial: str = "first_order",
     gyro_correction: bool = True,

@@ -54,7 +54,10 @@ def _pulses_of(theta, theta_dot, t_max, per_rev=1):
 
 
 def _orders_signal(theta_t, orders, amps, phases):
-    return sum(a * np.cos(2 * np.pi * m * theta_t + ph) for m, a, ph in zip(orders, amps, phases))
+    return sum(
+        a * np.cos(2 * np.pi * m * theta_t + ph)
+        for m, a, ph in zip(orders, amps, phases, strict=True)
+    )
 
 
 def _mesh_case(rng, shaft_hz, max_speed_factor=1.0):
@@ -126,17 +129,26 @@ def test_pulse_times_errors():
 # ---------------------------------------------------------------------------- resampling
 def test_bandlimited_resample_frequency_response():
     """Sinusoids 0.05..0.41 fs evaluated at random non-grid times: the worst error over every
-    time and phase (gain error + all images and aliases) is <= 1e-5 of the amplitude."""
+    time and phase (gain error + all images and aliases) is <= 1e-5 of the amplitude (required:
+    1e-4; measured 1.6e-6)."""
     n = 4096
     rng = np.random.default_rng(2)
     t = rng.uniform(EDGE_SAMPLES / FS, (n - 1 - EDGE_SAMPLES) / FS, 4000)
     f = np.linspace(0.05, 0.41, 145) * FS
     phase = rng.uniform(0, 2 * np.pi, f.size)
     tn = np.arange(n) / FS
-    x = np.concatenate([np.cos(2 * np.pi * f[:, None] * tn + phase[:, None]),
-                        np.sin(2 * np.pi * f[:, None] * tn + phase[:, None])])
-    exact = np.concatenate([np.cos(2 * np.pi * f[:, None] * t + phase[:, None]),
-                            np.sin(2 * np.pi * f[:, None] * t + phase[:, None])])
+    x = np.concatenate(
+        [
+            np.cos(2 * np.pi * f[:, None] * tn + phase[:, None]),
+            np.sin(2 * np.pi * f[:, None] * tn + phase[:, None]),
+        ]
+    )
+    exact = np.concatenate(
+        [
+            np.cos(2 * np.pi * f[:, None] * t + phase[:, None]),
+            np.sin(2 * np.pi * f[:, None] * t + phase[:, None]),
+        ]
+    )
     err = np.max(np.abs(bandlimited_resample(x, FS, t) - exact), axis=-1)
     assert err.max() <= 1e-5
     # on the sample grid the interpolator returns the samples
@@ -178,9 +190,11 @@ SPEEDS_RPM = list(np.arange(4800, 6601, 50)) + list(
 
 
 def test_difference_signal_of_pure_mesh_harmonics_vanishes_at_every_speed():
-    """Noise-free orders 19k: the difference signal is <= 1e-5 of the TSA at every speed of
-    4,800-6,600 rpm in 50 rpm steps and at 20 random speeds (the spline TSA at the nominal speed
-    gives ~1e-2 at 4,800 and 6,400 rpm), and the TSA equals the analytic one to 1e-5."""
+    """Noise-free orders 19k: the difference signal is <= 1e-5 of the TSA (required: 1e-4) at
+    every speed of 4,800-6,600 rpm in 50 rpm steps and at 20 random speeds, and the TSA equals the
+    analytic one to 1e-5. Measured: <= 4.2e-7, worst at 4,800 and 6,400 rpm, where fs / f_shaft
+    is an integer and every image lands on an integer order (the spline TSA at the nominal speed
+    gives 1.0e-2 and 5.1e-2 there)."""
     rng = np.random.default_rng(3)
     worst_diff, worst_tsa = 0.0, 0.0
     for rpm in SPEEDS_RPM:
@@ -205,7 +219,8 @@ def _fluctuating_angle(shaft_hz, depth, mod_hz, psi, offset):
 @pytest.mark.parametrize("shaft_hz", [80.0, 101.3, 110.0])
 def test_tsa_with_fluctuating_speed_equals_the_constant_speed_tsa(shaft_hz):
     """+-0.5 % speed fluctuation at 2 Hz: the TSA matches the constant-speed TSA of the same
-    orders (and the analytic one) to <= 1e-4 rms of the TSA."""
+    orders (and the analytic one) to <= 1e-5 rms of the TSA (required: 1e-4; measured 2.2e-6 at
+    80 Hz, where the spline's angle error between pulses, 2e-7 rev, dominates)."""
     rng = np.random.default_rng(4)
     orders, amps, phases = _mesh_case(rng, shaft_hz, max_speed_factor=1.005)
     orders = np.concatenate([[1, 2, 18], orders])  # shaft orders and a sideband too
@@ -217,12 +232,13 @@ def test_tsa_with_fluctuating_speed_equals_the_constant_speed_tsa(shaft_hz):
         theta, theta_dot = _fluctuating_angle(shaft_hz, depth, 2.0, 0.7, 0.37)
         x = _orders_signal(theta(t), orders, amps, phases)
         t_p, _ = _pulses_of(theta, theta_dot, (N_TIME - 1) / FS)
-        tsas.append(order_tracked_tsa(x, FS, pulse_times(_trapezoid_tach(t_p), FS),
-                                      n_points_per_rev=512))
+        tsas.append(
+            order_tracked_tsa(x, FS, pulse_times(_trapezoid_tach(t_p), FS), n_points_per_rev=512)
+        )
     steady, fluct = tsas
     ref = _tsa_reference(orders, amps, phases, 512)
-    assert _rms(fluct - steady) <= 1e-4 * _rms(steady)
-    assert _rms(fluct - ref) <= 1e-4 * _rms(ref)
+    assert _rms(fluct - steady) <= 1e-5 * _rms(steady)
+    assert _rms(fluct - ref) <= 1e-5 * _rms(ref)
 
 
 def test_ratio_and_pulses_per_rev_track_another_shaft():
@@ -238,14 +254,33 @@ def test_ratio_and_pulses_per_rev_track_another_shaft():
     t_p, target = _pulses_of(theta_in, theta_in_dot, (N_TIME - 1) / FS, per_rev=2)
     x = _orders_signal(ratio * (theta_in(t) - target[0]), orders, amps, phases)
     tach = _trapezoid_tach(t_p, high=0.2)
-    y = angle_domain(x, FS, pulse_times(tach, FS, pulses_per_rev=2), pulses_per_rev=2,
-                     ratio=ratio)
+    y = angle_domain(x, FS, pulse_times(tach, FS, pulses_per_rev=2), pulses_per_rev=2, ratio=ratio)
     r, p = y.shape
     assert p == 1024  # 25,600 / (101.3 * 19/71) = 944 samples per revolution -> 1024
     # first pulse at theta_in = 1, last at 101.5: 100.5 * 19/71 = 26.9 monitored revolutions
     assert r == 26
     ref = _tsa_reference(orders, amps, phases, p)
-    assert _rms(y.mean(axis=0) - ref) <= 1e-4 * _rms(ref)
+    assert _rms(y.mean(axis=0) - ref) <= 1e-5 * _rms(ref)
+
+
+def test_revolutions_too_close_to_the_record_ends_are_skipped_whole():
+    """First pulse 5 samples into the record, last 4.5 samples before its end: revolutions
+    0 and K-2 have taps outside the record, so R = K - 3 and the phase stays referenced to the
+    first pulse (revolution 1 starts at the second pulse)."""
+    shaft_hz = FS / 250.25
+    theta = _constant_speed_angle(shaft_hz, -5.0 / 250.25)  # pulse k at sample 5 + 250.25 k
+    t_p, _ = _pulses_of(theta, lambda _t: shaft_hz, (N_TIME - 1) / FS)
+    n = int(np.ceil(t_p[-1] * FS)) + 5
+    t = np.arange(n) / FS
+    orders, amps, phases = [1, 19, 38], [0.2, 1.0, 0.5], [0.3, 1.1, -0.4]
+    x = _orders_signal(theta(t), orders, amps, phases)
+    pulses = pulse_times(_trapezoid_tach(t_p, n=n), FS)
+    assert pulses[0] * FS == pytest.approx(5.0)
+    assert (n - 1) - pulses[-1] * FS == pytest.approx(4.5)  # both < EDGE_SAMPLES
+    y = angle_domain(x, FS, pulses, n_points_per_rev=256)
+    assert y.shape == (pulses.size - 3, 256)
+    ref = _tsa_reference(orders, amps, phases, 256)
+    assert _rms(y.mean(axis=0) - ref) <= 1e-5 * _rms(ref)
 
 
 def test_tsa_reduces_white_noise_rms_by_sqrt_revolutions():
@@ -276,8 +311,11 @@ def test_vectorised_over_cases_and_channels_equals_loop():
         theta = _constant_speed_angle(f, rng.uniform())
         orders, amps, phases = _mesh_case(rng, f)
         xs.append(_orders_signal(theta(t), orders, amps, phases) + rng.normal(size=(3, N_TIME)))
-        pulses.append(pulse_times(_trapezoid_tach(_pulses_of(theta, lambda _t, f=f: f,
-                                                             (N_TIME - 1) / FS)[0]), FS))
+        pulses.append(
+            pulse_times(
+                _trapezoid_tach(_pulses_of(theta, lambda _t, f=f: f, (N_TIME - 1) / FS)[0]), FS
+            )
+        )
     k = max(p.size for p in pulses)
     pt = np.full((2, 1, k), np.nan)  # one tach per case, shared by its 3 channels
     for i, p in enumerate(pulses):
@@ -316,6 +354,9 @@ def test_angle_domain_input_errors():
     with pytest.raises(InputError) as err:
         angle_domain(x, FS, t_p, ratio=0.0)
     assert err.value.field == "ratio"
+    with pytest.raises(InputError, match="no whole revolution") as err:
+        angle_domain(x, FS, t_p[:2], ratio=0.5)  # half a monitored revolution between the pulses
+    assert err.value.field == "pulse_times"
     with pytest.raises(InputError) as err:
         angle_domain(np.zeros((2, N_TIME)), FS, np.tile(t_p, (3, 1)))
     assert err.value.field == "pulse_times"
@@ -324,7 +365,7 @@ def test_angle_domain_input_errors():
 # ---------------------------------------------------------------------------- order spectrum
 def test_order_spectrum_is_amplitude_calibrated_with_resolution_one_over_revs():
     r, p = 12, 256
-    theta = (np.arange(r)[:, None] + np.arange(p) / p)  # revolutions
+    theta = np.arange(r)[:, None] + np.arange(p) / p  # revolutions
     y = 0.7 + 1.0 * np.cos(2 * np.pi * 19 * theta + 0.4) + 0.25 * np.sin(2 * np.pi * 38 * theta)
     orders, amp = order_spectrum(np.stack([y, 2 * y]))
     assert orders.shape == (r * p // 2 + 1,) and orders[1] == pytest.approx(1 / r)

@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from cbmsynth.numerics import single_threaded
 from cbmsynth.signals.sensors import select_channels
 from cbmsynth.solve.damping import damping_matrix
 from cbmsynth.solve.harmonic import receptance
@@ -16,6 +17,14 @@ from cbmsynth.solve.response import (
 )
 
 MESH_ORDERS = [19.0 * k for k in range(1, 6)]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_blas_thread():
+    """Dense eigensolvers on a busy 2-core machine: two OpenBLAS threads competing with other
+    processes run ~10x slower than one (measured); one thread is also reproducible."""
+    with single_threaded():
+        yield
 
 
 @pytest.fixture(scope="module")

@@ -10,13 +10,11 @@ import zarr
 
 from cbmsynth.catalog.reader import Catalog
 from cbmsynth.errors import InputError
-from cbmsynth.indicators.case import case_indicators
 from cbmsynth.numerics import single_threaded
-from cbmsynth.signals.monitoring import gear_setup
 from cbmsynth.signals.simulate import Simulator
 from cbmsynth.sweep.engine import run_sweep
-from cbmsynth.sweep.spec import case_from_row, load_spec
-from cbmsynth.sweep.worker import reference
+from cbmsynth.sweep.spec import CASE_COLUMNS, case_from_row, load_spec
+from cbmsynth.sweep.worker import SweepPlan, simulate_rows
 from helpers import tree_digest
 
 SPEC = Path(__file__).parents[1] / "data" / "specs" / "small.toml"
@@ -127,23 +125,40 @@ def _check_cases_alone(two_workers, oh58c):
     cases = cat.cases()
     spec = load_spec(SPEC)
     signals = cat.signals(cases=cases).values
+    waves = cat.tachometer(cases=cases).values
     import cbmsynth
 
+    m = cat.manifest
+    # a one-case plan: the worker's indicator pipeline (order tracking from the tachometer, the
+    # closed-form healthy reference) run on the case alone, outside any batch
+    plan = SweepPlan(
+        "unused://",
+        oh58c.model_dump_json(),
+        spec.signal.model_dump(mode="json"),
+        tuple(cat.channels),
+        1,
+        1,
+        m["n_lines"],
+        len(oh58c.forcing[0].normal_a),
+        profile=spec.profile.model_dump(mode="json"),
+    )
     for i in (0, 7, 15):
         row = cases.iloc[i]
         case = case_from_row(row, spec)
         sim = Simulator(cbmsynth.build_model(oh58c, n_planets=case.n_planets))
         alone, _ = sim.accelerations(case)
         np.testing.assert_array_equal(signals[i], alone)
-        setup = gear_setup(sim.model, case.input_speed_rpm, case.signal.fs_hz)
-        # the healthy reference in closed form from its lines (its equality with the FFT of the
-        # record is tested in tests/indicators/test_fe2.py)
-        fe2_ref, _, _ = reference(sim, case, setup)
-        values = case_indicators(alone.astype(float), case.signal.fs_hz, setup, fe2_ref)
-        for c, ch in enumerate(cat.channels):
+        np.testing.assert_array_equal(waves[i], sim.tachometers(case)[0])
+        data, tacho, columns, status, error, _ = simulate_rows(
+            plan, [{k: row[k] for k in CASE_COLUMNS}]
+        )
+        assert list(status) == ["ok"], error
+        np.testing.assert_array_equal(data[0], alone)
+        np.testing.assert_array_equal(tacho[0], waves[i])
+        for ch in cat.channels:
             for name in ("kurtosis", "fm0", "fm4", "rms", "crest_factor", "fe2_max", "fe2_h2"):
                 assert row[f"{name}__{ch}"] == pytest.approx(
-                    values[name][c], rel=1e-12, nan_ok=True
+                    columns[f"{name}__{ch}"][0], rel=1e-12, nan_ok=True
                 )
 
 

@@ -12,32 +12,36 @@ Signal flow::
 the first pulse); between pulses the angle is the not-a-knot cubic spline of angle against pulse
 time (computed order tracking, Fyfe & Munck 1997, who fit theta(t) by a quadratic through
 successive pulses; the spline is its smooth, C2 version). A shaft turning ``ratio`` times per tach
-revolution has angle ``ratio * theta_tach(t)``. Resampling needs the *inverse*, the time at given
-angles: it is solved by Newton's method on each spline piece (converged to < 1e-14 s), not by the
-usual shortcut of a second spline of time against angle. For a +-0.5 % speed fluctuation at 2 Hz
-(101 Hz shaft) the two differ by 2e-9 rev, 2 % of the error of either against the true angle
-(1e-7 rev); at +-5 % / 10 Hz the shortcut's error is 1.5 times larger (5.4e-5 vs 3.6e-5 rev).
+revolution has angle ``ratio * theta_tach(t)``. Resampling needs the *inverse*, the time at
+given angles: it is solved by Newton's method on each spline piece (to round-off: residual
+1e-14 rev), not by the usual shortcut of a second spline of time against angle. For a +-0.5 %
+speed fluctuation at 2 Hz (101 Hz shaft) the two differ by 2e-9 rev, 2 % of the error of either
+against the true angle (1e-7 rev between pulses), so the shortcut would do; at +-5 % / 10 Hz its
+error is 1.5 times larger (5.4e-5 vs 3.6e-5 rev), and the exact inverse costs ~0.1 ms more.
 
-**Resampling** (:func:`bandlimited_resample`): a two-stage Kaiser-windowed-sinc interpolator. The
-cut-off is fs/2 in both stages; the design goal is that every component below 0.41 fs is
-reproduced to <= 1e-5 of its amplitude (gain error plus every image / alias, at any evaluation
-time), measured 4e-6 worst case (tests/indicators/test_order_tracking.py).
+**Resampling** (:func:`bandlimited_resample`): a two-stage Kaiser-windowed-sinc interpolator,
+cut-off fs/2 in both stages, designed so that every component below 0.41 fs is reproduced to
+<= 1e-5 of its amplitude at any evaluation time, gain error and every image / alias included
+(measured worst case 1.6e-6, tests/indicators/test_order_tracking.py). Its noise gain (mean
+square out / in for white noise) is 0.973: flat to 0.41 fs, rolling off over 0.41-0.59 fs.
 
-1. x2 = x upsampled by 2: the even samples are x, the odd ones (half-sample points) the
-   48-tap windowed sinc ``sinc(j - 1/2) kaiser(beta=13.5)``, applied as one FFT correlation of the
-   record. Error <= 6e-7 below 0.41 fs (Kaiser design: 0.41 fs pass edge, 0.59 fs first image,
-   a 0.18 fs transition needs 2 L = (A - 8) / (2.285 * 2 pi * 0.18) taps, A = 120 dB -> 48).
-2. x2 is evaluated at the wanted times with the 12-tap windowed sinc ``sinc(tau) kaiser(tau / 6,
-   beta = 11)`` (tau in half-samples): at the 2x rate the band of interest ends at 0.205 and its
-   first image starts at 0.795, so a short kernel suffices (design bound 9.6e-6). Its phases form a
-   continuum: per tap, the weight as a function of the fractional position u in [0, 1) is a
-   degree-9 polynomial (Farrow structure; fitted to the kernel at 64 Chebyshev nodes, max weight
-   error 2e-8), so the weights of all points are one matrix product, without a gathered table.
+1. Upsampling by 2: the even samples are x, the odd ones (half-sample points) the 48-tap
+   ``sinc(j - 1/2) kaiser(beta = 13.5)``. Below 0.41 fs the first image is at 0.59 fs; for a
+   0.18 fs transition and 120 dB Kaiser's formulas give 44 taps, beta 12.3; 48 taps / 13.5 (tuned
+   on the computed error) give <= 6e-7. The odd samples of 24 consecutive points are one window of
+   71 samples times a fixed banded matrix, so the whole record is one BLAS product.
+2. Evaluation of the 2x record at the wanted times with the 14-tap ``sinc(tau) kaiser(tau / 7,
+   beta = 13)``, tau in half-samples. At 2 fs the band of interest ends at 0.205 and its first
+   image starts at 0.795, hence the short kernel (<= 2.1e-6). Its phases form a continuum: the
+   weight of each tap as a function of the fractional position u is a degree-9 polynomial in
+   ``2u - 1`` (a Farrow structure; Chebyshev interpolation at 64 phases, weight error 6e-9), so
+   the weights of all evaluation points are one matrix product. A table of 512 phases with linear
+   interpolation between them is as accurate but its row gathers cost ~3x as much per case.
 
-A single 40-tap stage meets the same bound (5.5e-6) but costs ~3x as much per case: the
-per-case cost is the number of (point, tap) weights, and the 2x stage, whose cost is an FFT pair
-independent of the speed, cuts them from 40 to 12 per point. Evaluation times must lie at least
-:data:`EDGE_SAMPLES` samples inside the record (both stages' taps inside it); others are refused.
+The per-case cost is the number of (point, tap) weights: a single stage needs 40 taps per point
+for the same accuracy, the 2x stage (a fixed filter) cuts that to 14. Evaluation times closer
+than :data:`EDGE_SAMPLES` samples to either end of the record (where some taps of either stage
+would fall outside it) are refused; :func:`angle_domain` uses only revolutions fully inside.
 
 **TSA.** :func:`angle_domain` resamples whole revolutions of the monitored shaft inside the usable
 span; revolution ``r`` covers monitored angle ``[r, r + 1)`` counted from the first pulse, so the
@@ -62,7 +66,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import scipy.fft as _fft
 from scipy import sparse
 from scipy.interpolate import CubicSpline
 
@@ -80,11 +83,12 @@ __all__ = [
 
 # ---------------------------------------------------------------------------------- design
 _L1, _BETA1 = 24, 13.5  # stage 1: half-sample interpolator, 2 * 24 taps at fs
-_L2, _BETA2 = 6, 11.0  # stage 2: 2 * 6 taps at 2 fs
+_L2, _BETA2 = 7, 13.0  # stage 2: 2 * 7 taps at 2 fs
 _DEGREE = 9  # Farrow polynomial degree of the stage-2 weights
 _T2 = 2 * _L2
 
-#: samples at each end of a record where no evaluation time may lie (both stages' taps inside)
+#: samples at each end of a record where no evaluation time may lie: both stages' taps inside it
+#: (L1 + L2 // 2 = 27 needed, one spare)
 EDGE_SAMPLES = _L1 + _L2 // 2 + 1
 
 
@@ -114,32 +118,50 @@ def _farrow_coefficients():
 
 _FARROW = _farrow_coefficients()
 _FARROW.setflags(write=False)
-_TAPS2 = np.arange(_T2, dtype=np.int32)
 
 
-@lru_cache(maxsize=16)
-def _stage1_spectrum(n_fft: int) -> np.ndarray:
-    """rfft-domain correlation with the stage-1 taps (a property of the fixed filter and the FFT
-    length, not of a case)."""
-    g = np.zeros(n_fft)
-    g[_J1 % n_fft] = _H1
-    spec = np.conj(_fft.rfft(g))
-    spec.setflags(write=False)
-    return spec
+#: stage 1 as a matrix product: the odd samples of _B1 consecutive half-sample points are one
+#: window of _W1 samples times a banded (W1, B1) matrix, so the whole record is one BLAS call
+_B1 = 24
+_W1 = _B1 + 2 * _L1 - 1
+
+
+def _stage1_block():
+    h = np.zeros((_W1, _B1))
+    for s in range(_B1):
+        h[s : s + 2 * _L1, s] = _H1
+    h.setflags(write=False)
+    return h
+
+
+_H1_BLOCK = _stage1_block()
 
 
 def _upsample2(flat: np.ndarray) -> np.ndarray:
-    """(G, n) -> (G, 2n): even samples = x, odd samples = stage-1 interpolation at t + 1/(2 fs)
-    (valid from sample L1 - 1 to n - 1 - L1, the rest is never read)."""
+    """(G, n) -> (G, 2n): even samples = x, odd sample 2q + 1 = the stage-1 estimate of
+    x(q + 1/2) for q = L1 - 1 .. n - 1 - L1 (0 outside: never read)."""
     g, n = flat.shape
-    n_fft = _fft.next_fast_len(n, real=True)  # circular wrap reaches only the unused ends
-    spec = _fft.rfft(flat, n_fft, axis=-1)
-    spec *= _stage1_spectrum(n_fft)
-    z = _fft.irfft(spec, n_fft, axis=-1, overwrite_x=True)
-    out = np.empty((g, 2 * n))
+    q0, nz = _L1 - 1, n - 2 * _L1 + 1  # first valid half-sample point, their count
+    full = min(-(-nz // _B1), (n - _W1) // _B1 + 1)  # blocks wholly inside the record
+    done = full * _B1  # block b gives the points q0 + b B1 .. from x[b B1 : b B1 + W1]
+    s1 = flat.strides[1]
+    out = np.zeros((g, 2 * n))
     out[:, 0::2] = flat
-    out[:, 1::2] = z[:, :n]
+    odd = out[:, 2 * q0 + 1 :: 2]
+    for k in range(g):  # one record at a time: BLAS copies the overlapping windows first
+        windows = np.lib.stride_tricks.as_strided(flat[k], (full, _W1), (_B1 * s1, s1))
+        odd[k, :done] = (windows @ _H1_BLOCK).ravel()
+    if done < nz:  # the last block, zero-padded past the record's end
+        win = np.zeros((g, _W1))
+        win[:, : n - done] = flat[:, done:]
+        odd[:, done:nz] = (win @ _H1_BLOCK)[:, : nz - done]
     return out
+
+
+#: evaluation points per operator: every temporary stays small (cache- and allocator-friendly)
+_CHUNK = 4096
+_TAPS_TILED = np.tile(np.arange(_T2, dtype=np.int32), _CHUNK)  # column offsets in a chunk
+_TAPS_TILED.setflags(write=False)
 
 
 def _operator(pos2: np.ndarray, n: int) -> sparse.csr_matrix:
@@ -156,15 +178,10 @@ def _operator(pos2: np.ndarray, n: int) -> sparse.csr_matrix:
     weights = powers.T @ _FARROW  # (M, T2), C order
     first = base.astype(np.int32)
     first -= _L2 - 1
-    cols = first[:, None] + _TAPS2
+    cols = np.repeat(first, _T2)
+    cols += _TAPS_TILED[: cols.size]
     indptr = np.arange(0, pos2.size * _T2 + 1, _T2, dtype=np.int32)
-    return sparse.csr_matrix(
-        (weights.ravel(), cols.ravel(), indptr), shape=(pos2.size, 2 * n), copy=False
-    )
-
-
-#: evaluation points per operator: every temporary stays small (cache- and allocator-friendly)
-_CHUNK = 4096
+    return sparse.csr_matrix((weights.ravel(), cols, indptr), shape=(pos2.size, 2 * n), copy=False)
 
 
 def _evaluate_into(x2: np.ndarray, pos2: np.ndarray, out: np.ndarray) -> None:
@@ -249,8 +266,9 @@ def bandlimited_resample(x, fs, t):
     """Band-limited interpolation of a uniformly sampled record at arbitrary times.
 
     Two-stage Kaiser-windowed-sinc interpolator (module docstring): components below 0.41 fs are
-    reproduced to <= 1e-5 of their amplitude at any time, images / aliases of them included.
-    Content between 0.41 fs and fs/2 is attenuated progressively (the transition band).
+    reproduced to <= 1e-5 of their amplitude at any time (measured 1.6e-6), their images and
+    aliases included. Content between 0.41 fs and fs/2 is attenuated progressively (transition
+    band).
 
     Parameters
     ----------
@@ -381,9 +399,7 @@ def _revolution_plan(times, ppr, ratio, n, fs):
     return spline, first, max(last - first, 0), spr
 
 
-def angle_domain(
-    x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev=None, n_revs=None
-):
+def angle_domain(x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev=None, n_revs=None):
     """The record resampled at uniform angle of the monitored shaft, one row per revolution.
 
     ``y[..., r, j] = x(t(theta = r0 + r + j / P))`` with ``theta`` the monitored shaft's angle in
@@ -444,7 +460,10 @@ def angle_domain(
     available = min(p[2] for p in plans)
     if available < 1:
         raise InputError(
-            "x", "no whole revolution inside the usable span (pulses and record ends)", n
+            "pulse_times",
+            "no whole revolution of the monitored shaft between the first and last pulse "
+            f"and {EDGE_SAMPLES} samples inside the record ends",
+            int(np.count_nonzero(np.isfinite(pt))),
         )
     if n_revs is None:
         n_revs = available
@@ -458,26 +477,24 @@ def angle_domain(
     else:
         p_pts = _positive_int(n_points_per_rev, "n_points_per_rev", minimum=4)
     frac = np.arange(p_pts) / p_pts
-    revs_per_chunk = max(1, _CHUNK // p_pts)
     # which tach record each output record uses
-    which = np.broadcast_to(
-        np.arange(tach_records.shape[0]).reshape(pt.shape[:-1]), lead
-    ).ravel()
+    which = np.broadcast_to(np.arange(tach_records.shape[0]).reshape(pt.shape[:-1]), lead).ravel()
     xb = np.broadcast_to(a, lead + (n,)).reshape(-1, n)
     out = np.empty((xb.shape[0], n_revs * p_pts))
     for k, (spline, first, _, _) in enumerate(plans):
         rows = np.flatnonzero(which == k)
         if rows.size == 0:
             continue
-        res = out if rows.size == out.shape[0] else np.empty((rows.size, out.shape[1]))
-        x2 = _upsample2(xb[rows])
-        for r0 in range(0, n_revs, revs_per_chunk):
-            r1 = min(r0 + revs_per_chunk, n_revs)
-            theta = (first + np.arange(r0, r1))[:, None] + frac
-            theta /= ratio
-            pos2 = _times_at(spline, ppr, theta.ravel())
-            pos2 *= 2.0 * fs
-            _evaluate_into(x2, pos2, res[:, r0 * p_pts : r1 * p_pts])
+        every = rows.size == out.shape[0]
+        res = out if every else np.empty((rows.size, out.shape[1]))
+        x2 = _upsample2(xb if every else xb[rows])
+        theta = (first + np.arange(n_revs))[:, None] + frac
+        theta /= ratio
+        pos2 = _times_at(spline, ppr, theta.ravel())
+        pos2 *= 2.0 * fs  # 2x-rate samples
+        for start in range(0, pos2.size, _CHUNK):
+            stop = min(start + _CHUNK, pos2.size)
+            _evaluate_into(x2, pos2[start:stop], res[:, start:stop])
         if res is not out:
             out[rows] = res
     return out.reshape(lead + (n_revs, p_pts))

@@ -10,6 +10,7 @@ from ..indicators.case import GearSetup, angle_record, case_indicators, fe2_refe
 from ..indicators.order_tracking import pulse_times
 from ..model.build import Model
 from ..solve.kinematics import kinematics
+from .synthesis import STANDARD_GRAVITY
 from .tachometer import Tachometer
 
 
@@ -103,3 +104,19 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
             for i, c in enumerate(channels)
         },
     }
+
+
+def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
+                          points_per_rev: int):
+    """FE2 reference of a case with a varying speed or torque: its noise-free healthy twin (same
+    profile, same seed, so the same speed history and tachometer), order-tracked like the case and
+    reduced to ``n_revs`` revolutions of ``points_per_rev`` points, in the case's units. (A constant
+    case's reference comes in closed form from its lines: ``sweep.worker.fe2_reference_of``.) Like
+    every FE2 reference the catalog computes, it is the model's own: an oracle no monitoring system
+    has."""
+    healthy = case.model_copy(update={"wear_severity": 0.0})
+    x, _ = sim.clean(healthy)
+    if case.signal.units == "g":
+        x = x / STANDARD_GRAVITY
+    y = angle_record(x, case.signal.fs_hz, setup, pulse_times, n_points_per_rev=points_per_rev)
+    return fe2_reference_from_angle(y[..., :n_revs, :], setup)

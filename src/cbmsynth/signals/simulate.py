@@ -6,13 +6,19 @@ Every excitation line is an order ``rho`` of the input-shaft angle ``phi(t)``. T
     x_c(t) = g(t) Re sum_k H_ck(rho_k w(t)) F_k exp(i rho_k phi(t)),
 
 ``w`` the input speed, ``g = T(t)/T_mean`` the torque ripple (the mesh loads scale with torque), and
-``H_ck`` the steady-state acceleration per unit load at the line's instantaneous frequency, from the
-exact per-order modal response (:mod:`cbmsynth.solve.response`): one eigendecomposition per line order
+``H_ck`` the acceleration per unit load at the line's instantaneous frequency, from the exact
+per-order modal response (:mod:`cbmsynth.solve.response`): one eigendecomposition per line order
 gives the response at any speed, so a case with its own speed costs a few pole-residue sums. At
-constant speed the sum is the exact steady state. With a varying speed it is the leading term of the
-slowly-varying (WKB) expansion; the next term is bounded by
-:func:`~cbmsynth.solve.response.quasi_static_error`, and a case above :data:`QUASI_STATIC_LIMIT` is
-refused (verified against a direct time integration in ``tests/test_transient_oracle.py``).
+constant speed the sum is the exact steady state. With a varying speed ``H`` is the slowly-varying
+(WKB) expansion to first order: the steady state plus the sweep term ``i w' sum_j R_j lambda_j /
+(i w - lambda_j)^3`` of each mode (:meth:`~cbmsynth.solve.response.OrderResponse.sweep_term`).
+The first-order term's relative size ``eps`` (:func:`~cbmsynth.solve.response.quasi_static_error`:
+the line's frequency change during a mode's decay time against the mode's half-power bandwidth) is
+reported per record; what is neglected is of order ``eps^2``. Against a direct time integration of
+the equations of motion (``tests/signals/test_quasi_static.py``) a run-up 5,400 -> 6,060 rpm in 1 s
+(``eps`` = 0.028) errs by 0.012 % of the rms at A (0.12 % at B; 0.6-1.7 % without the sweep term).
+A record with ``eps`` above :data:`QUASI_STATIC_LIMIT` is refused. The torque ripple is applied
+quasi-statically (its rate, at the mast orders, is far below every modal bandwidth).
 """
 
 from __future__ import annotations
@@ -43,10 +49,11 @@ from .synthesis import (
 )
 from .tachometer import edge_times, waveform
 
-#: largest first-order (slowly-varying) correction accepted, relative to the steady-state modal
-#: response: the speed change of a line during a mode's decay time over the mode's half-power
-#: bandwidth (see :func:`~cbmsynth.solve.response.quasi_static_error`)
-QUASI_STATIC_LIMIT = 0.05
+#: largest first-order (slowly-varying) term accepted, relative to the steady-state modal response:
+#: the speed change of a line during a mode's decay time over the mode's half-power bandwidth (see
+#: :func:`~cbmsynth.solve.response.quasi_static_error`); the neglected second-order term is then
+#: ~1 % at most
+QUASI_STATIC_LIMIT = 0.1
 #: relative accuracy of the line amplitudes interpolated between speed nodes and between the
 #: coarse time grid's points (checked on every record), of each line's largest amplitude: far below
 #: the quasi-static approximation's own error and the 1e-3 asked of the response
@@ -199,7 +206,7 @@ class Simulator:
                 raise InputError(
                     "profile",
                     f"the speed changes too fast for the quasi-static response (first-order "
-                    f"correction {qs:.3g} > {QUASI_STATIC_LIMIT:g}: a line sweeps more than "
+                    f"term {qs:.3g} > {QUASI_STATIC_LIMIT:g}: a line sweeps more than "
                     f"{QUASI_STATIC_LIMIT:g} of a mode's half-power bandwidth within its decay "
                     f"time); slow the ramp or the fluctuation",
                     f"{history.w0 * 60 / (2 * np.pi):g} -> {history.w1 * 60 / (2 * np.pi):g} rpm, "
@@ -207,9 +214,12 @@ class Simulator:
                 )
             nodes, step, w_first = _speed_nodes(kept, orders[keep], w_lo, w_hi)
             nodes = nodes * loads[keep, None]
+            line_rate = 1j * orders[keep][None, :, None]
 
-            def amplitude_at(speeds):  # (m,) rad/s -> (m, ch, lines)
-                return interpolate_nodes(nodes, (speeds - w_first) / step).transpose(0, 2, 1)
+            def amplitude_at(times):  # (m,) s -> (m, ch, lines): steady state + sweep term
+                h = interpolate_nodes(nodes, (history.speed(times) - w_first) / step)
+                rate = history.acceleration(times)[:, None, None]
+                return (h[:, 0] + line_rate * rate * h[:, 1]).transpose(0, 2, 1)
 
             phi = history.angle_samples(fs, n)
             clean = grid.synthesise(amplitude_at, order_phasors(orders[keep], phi))
@@ -339,17 +349,20 @@ class Simulator:
 
 
 def _speed_nodes(responses, orders, w_lo, w_hi):
-    """Responses of each line on a uniform grid of input speeds covering [w_lo, w_hi] (one node
-    beyond each end for the cubic), refined until the cubic between nodes is within
-    ``NODE_TOLERANCE`` of the exact response at every mid-node. Returns the nodes (n_nodes, lines,
-    ch), the step and the first node's speed (rad/s)."""
+    """The steady-state response and the sweep term of each line on a uniform grid of input speeds
+    covering [w_lo, w_hi] (one node beyond each end for the cubic), refined until the cubic between
+    nodes is within ``NODE_TOLERANCE`` of the exact values at every mid-node. Returns the nodes
+    (n_nodes, 2, lines, ch), the step and the first node's speed (rad/s)."""
     span = max(w_hi - w_lo, 1e-9 * w_hi)
     step = 5e-4 * 0.5 * (w_lo + w_hi)  # 1/40 of a 2 % half-power bandwidth
 
     def at(speeds):
+        f = [o * speeds / (2 * np.pi) for o in orders]
         return np.stack(
-            [r.acceleration(o * speeds / (2 * np.pi)) for r, o in zip(responses, orders,
-                                                                      strict=True)],
+            [
+                np.stack([r.acceleration(fk) for r, fk in zip(responses, f, strict=True)], axis=1),
+                np.stack([r.sweep_term(fk) for r, fk in zip(responses, f, strict=True)], axis=1),
+            ],
             axis=1,
         )
 
@@ -386,11 +399,11 @@ class _CoarseGrid:
         return np.arange(m) * (block / self.fs)
 
     def synthesise(self, amplitude_at, phasors: np.ndarray) -> np.ndarray:
-        """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(speed)`` (m, ch, lines) and
+        """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(times)`` (m, ch, lines) and
         ``E = phasors`` (lines, n)."""
         block = self.block
         while True:
-            amp = amplitude_at(self.history.speed(self._times(block)))
+            amp = amplitude_at(self._times(block))
             scale = np.abs(amp).max(axis=0, keepdims=True)
             second = np.abs(np.diff(amp, 2, axis=0)).max(axis=0, keepdims=True) / 8
             if block == 1 or np.all(second <= TIME_TOLERANCE * scale[0]):

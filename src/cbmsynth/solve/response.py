@@ -139,7 +139,7 @@ def modal_basis(model: Model, damping: np.ndarray | None = None) -> ModalBasis:
     return ModalBasis(phi, w, flexible, 0.5 * (cm + cm.T), gm, spectrum)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OrderResponse:
     """Acceleration at the sensor rows per unit complex load of one excitation order, at any speed.
 
@@ -152,7 +152,10 @@ class OrderResponse:
         Multiple of the input-shaft speed (> 0).
     poles : ndarray of complex, shape (N,)
         Eigenvalues of the order's state matrix, rad/s (not physical poles of any one speed; on the
-        order line ``s = i w`` they give the resonances: ``|i w - pole|`` small).
+        order line ``s = i w`` they give the resonances: ``|i w - pole|`` small). Below the largest
+        gyroscopic ratio (``order < max g``, about 2 for oh58c) ``M - i G1 / order`` is indefinite and
+        some poles have ``Re > 0``: the partial fractions stay exact on ``s = i w`` but are no
+        time-domain model there.
     residues : ndarray of complex, shape (n_out, N)
         Velocity residues (m/s per N, times rad/s).
     direct : ndarray of complex, shape (n_out,)
@@ -180,6 +183,25 @@ class OrderResponse:
         """
         s = 2j * np.pi * np.asarray(freqs_hz, float)[..., None]
         return (s / (s - self.poles)) @ self.residues.T + s * self.direct
+
+    def sweep_term(self, freqs_hz) -> np.ndarray:
+        """First slowly-varying correction per unit line acceleration: for a line whose frequency
+        changes at ``w'`` (rad/s^2) the acceleration is ``acceleration(f) + i w' sweep_term(f)`` to
+        first order in ``w'`` (``sum_j R_j lambda_j / (i w - lambda_j)^3``: the derivative of each
+        modal term's steady state, fed back once; :func:`quasi_static_error` bounds its size).
+
+        Parameters
+        ----------
+        freqs_hz : array_like, shape (...)
+
+        Returns
+        -------
+        ndarray of complex, shape (..., n_out)
+            m/s^2 per N per (rad/s^2).
+        """
+        s = 2j * np.pi * np.asarray(freqs_hz, float)[..., None]
+        d = s - self.poles
+        return (self.poles / (d * d * d)) @ self.residues.T
 
 
 def order_response(
@@ -295,6 +317,9 @@ def quasi_static_error(
     Returns the maximum over the poles and over ``w`` in ``[2 pi lo, 2 pi hi]`` of
     ``2 pi max_rate / |i w - lambda_j|^2``. Conservative: every pole counts fully, whatever its
     participation in the response (a weakly excited mode in the band sets the bound as a strong one).
+    Where one mode dominates it is nearly tight: for the oh58c run-up 5400 -> 6060 rpm in 1 s the first
+    mesh harmonic (order 19) gives 2.8 % at the 1722 Hz mode, and the quasi-static signal there is off
+    by 2.5-2.7 % (20 ms windows, against a direct integration).
 
     Parameters
     ----------

@@ -32,7 +32,7 @@ from ..indicators.order_tracking import pulse_times
 from ..model.build import build_model
 from ..numerics import single_threaded
 from ..signals.case import Case, SignalSettings
-from ..signals.monitoring import gear_setup
+from ..signals.monitoring import gear_setup, healthy_fe2_reference
 from ..signals.simulate import Simulator
 from ..signals.synthesis import STANDARD_GRAVITY
 from .spec import PROFILE_AXES, operating_profile
@@ -150,10 +150,14 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
             y = angle_record(x, fs, setup, pulses)
             if cid not in references:
                 references[cid] = reference(sim, case)
-            key = (cid, *y.shape[-2:])
-            if key not in fe2_refs:
-                fe2_refs[key] = fe2_reference_of(references[cid], case, setup, *y.shape[-2:])
-            values = angle_indicators(x, y, setup, fe2_refs[key])
+            if case.profile.constant_speed and case.profile.constant_torque:
+                key = (cid, *y.shape[-2:])
+                if key not in fe2_refs:
+                    fe2_refs[key] = fe2_reference_of(references[cid], case, setup, *y.shape[-2:])
+                fe2_ref = fe2_refs[key]
+            else:  # its own healthy twin: the same speed history
+                fe2_ref = healthy_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
+            values = angle_indicators(x, y, setup, fe2_ref)
             for name, v in values.items():
                 for c, channel in enumerate(plan.channels):
                     key = f"{name}__{channel}"
