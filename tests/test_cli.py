@@ -105,6 +105,24 @@ ARGS = [
         "--speeds",
     ),
     ("simulate-too-many-samples", ["simulate", "--fs", "1e9", "--out", "x.nc"], "samples"),
+    ("simulate-negative-fluctuation", ["simulate", "--speed-fluctuation", "-1", "--out", "x.nc"],
+     "speed_fluctuation_pct"),
+    ("simulate-fluctuation-text", ["simulate", "--speed-fluctuation", "lots", "--out", "x.nc"],
+     "--speed-fluctuation"),
+    ("simulate-fluctuation-to-zero",
+     ["simulate", "--speed-fluctuation", "99", "--random", "--out", "x.nc"], "speed"),
+    ("simulate-ramp-too-fast",
+     ["simulate", "--profile", "ramp:3000:7000", "--duration", "0.05", "--out", "x.nc"],
+     "quasi-static"),
+    ("simulate-ramp-malformed", ["simulate", "--profile", "ramp:5000", "--out", "x.nc"],
+     "--profile"),
+    ("simulate-ramp-and-speed",
+     ["simulate", "--profile", "ramp:5000:6000", "--speed", "4000", "--out", "x.nc"], "--speed"),
+    ("simulate-tacho-zero-pulses", ["simulate", "--tacho", "A:0", "--out", "x.nc"],
+     "pulses_per_rev"),
+    ("simulate-tacho-unknown-shaft", ["simulate", "--tacho", "Z", "--out", "x.nc"], "shaft"),
+    ("simulate-torque-ripple-to-zero",
+     ["simulate", "--torque-fluctuation", "100", "--out", "x.nc"], "torque"),
     ("simulate-negative-wear", ["simulate", "--wear", "-1", "--out", "x.nc"], "wear_severity"),
     ("simulate-wear-over-limit", ["simulate", "--wear", "5", "--out", "x.nc"], "wear_severity"),
     ("simulate-bad-suffix", ["simulate", "--out", "x.txt"], "--out"),
@@ -273,6 +291,32 @@ def test_simulate_then_indicators(tmp_path):
         100 * (abs(-100 + 0.7j) / abs(-49.04 + 0.795j) - 1) ** 2, rel=0.02
     )
     assert ch["kurtosis"] < 7
+
+
+def test_simulate_with_fluctuation_and_tachometer(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "jit.zarr"
+    r = runner.invoke(main, ["simulate", "--speed", "5800", "--speed-fluctuation", "0.5@2",
+                             "--torque-fluctuation", "3", "--noise", "0.02", "--tacho", "A",
+                             "--tacho", "B:2", "--out", str(out), "--plot",
+                             str(tmp_path / "j.png")])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "j.png").stat().st_size > 10_000
+    import xarray as xr
+
+    ds = xr.open_zarr(out, consolidated=False)
+    assert list(ds.tacho.values) == ["tacho_A", "tacho_B_2"]
+    assert json.loads(ds.attrs["profile"])["speed_fluctuation_pct"] == 0.5
+    # pulses: about duration x speed / 60 on A, twice B's turns on the 2-pulse B tachometer
+    from cbmsynth.indicators.order_tracking import pulse_times
+
+    n_a = pulse_times(ds.tachometer.values[0].astype(float), 25600.0).size
+    n_b = pulse_times(ds.tachometer.values[1].astype(float), 25600.0, pulses_per_rev=2).size
+    assert abs(n_a - 5800 / 60) <= 2 and abs(n_b - 2 * 5800 / 60 * 0.2676056) <= 2
+    data = json.loads(runner.invoke(main, ["indicators", str(out), "--json"]).output)
+    assert data["setup"]["order_tracking"] == "tachometer tacho_A on shaft A"
+    # main read FM4 60 at 5,800 rpm (constant speed); order-tracked, jittered: about 3
+    assert all(abs(c["fm4"] - 3) < 1.5 for c in data["channels"].values())
 
 
 def test_query_info_signature(catalog):
