@@ -31,11 +31,14 @@ GENERATE_GRID = {
     "input_speed_rpm": [6060.0],
     "n_planets": [4],
 }
-#: the ranges of ``generate_random_speed`` (as sweeps/large.toml, one model)
+#: the ranges of ``generate_random_speed`` (as sweeps/large.toml, one model): every case its own
+#: mean speed and a sinusoidal speed fluctuation (2 Hz) of its own amplitude, and a torque ripple
 RANDOM_RANGES = {
     "wear_severity": [0.0, 1.5],
     "input_torque_nm": [100.0, 400.0],
     "input_speed_rpm": [5000.0, 6600.0],
+    "speed_fluctuation_pct": [0.05, 0.5],
+    "torque_fluctuation_pct": [0.0, 5.0],
     "n_planets": [4],
 }
 

@@ -98,7 +98,7 @@ def _run_task_compute(plan, rows) -> tuple[float, int]:
     t0 = time.perf_counter()
     for chunk in batches(rows, plan.batch_size):
         with single_threaded():
-            _, _, status, _, _ = simulate_rows(plan, chunk)
+            _, _, _, status, _, _ = simulate_rows(plan, chunk)
         n_ok += int((status == "ok").sum())
     return time.perf_counter() - t0, n_ok
 

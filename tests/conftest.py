@@ -18,11 +18,13 @@ def model3(oh58c):
     return cbmsynth.build_model(oh58c, n_planets=3)
 
 
-@pytest.fixture(autouse=True, scope="session")
-def _one_blas_thread():
-    """Small dense kernels everywhere: BLAS threads only contend on a shared 2-core machine (the
-    eigensolvers run 10-30x slower with two threads under load), and one thread is what the sweep
-    workers use."""
+
+@pytest.fixture(scope="module")
+def one_blas_thread():
+    """Small dense kernels (the per-order eigensolvers, the transient oracle): BLAS threads only
+    contend on a shared 2-core machine (10-30x slower under load), and one thread is what the sweep
+    workers use. Not session-wide: single-threaded LAPACK rounds some poorly conditioned oh58c
+    eigenvectors differently (test_modal's Rayleigh-quotient check moves from <1e-6 to 7e-6)."""
     from cbmsynth.numerics import single_threaded
 
     with single_threaded():

@@ -14,16 +14,17 @@ from cbmsynth.indicators.case import (
 from cbmsynth.indicators.order_tracking import pulse_times
 from cbmsynth.signals.case import Case
 from cbmsynth.signals.monitoring import dataset_indicators, gear_setup, healthy_fe2_reference
-from cbmsynth.signals.simulate import Simulator
+from cbmsynth.signals.simulate import TIME_TOLERANCE, Simulator
 
 FS = 25600.0
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
 GRID_RPM = np.arange(4800.0, 6600.0 + 1, 50.0)
 RANDOM_RPM = np.random.default_rng(20261215).uniform(4800.0, 6600.0, 20)
 JITTER = {"speed_fluctuation_pct": 0.5, "speed_fluctuation_hz": 2.0}
 
 
 @pytest.fixture(scope="module")
-def sim(model4):
+def sim(model4, one_blas_thread):
     return Simulator(model4)
 
 
@@ -183,3 +184,30 @@ def test_dataset_indicators_track_the_file_tachometer(sim):
     assert out["setup"]["order_tracking"].startswith("tachometer tacho_A")
     fm4 = [out["channels"][c]["fm4"] for c in out["channels"]]
     assert np.all(np.abs(np.array(fm4) - 3) <= 4.5 * _fm4_spread(256)), fm4
+
+
+@pytest.mark.parametrize(
+    "profile",
+    [JITTER, {"speed_fluctuation": "random", "speed_fluctuation_pct": 0.4,
+              "speed_fluctuation_hz": 8.0, "torque_fluctuation_pct": 5.0},
+     {"torque_mast_pct": 3.0}],
+    ids=["jitter", "random+torque", "mast-ripple"],
+)
+def test_closed_form_twin_reference_equals_the_resampled_twin(sim, profile):
+    """The varying case's FE2 reference in closed form (line envelopes) against the brute force:
+    synthesise the noise-free healthy twin, order-track it, take its order spectrum."""
+    case = Case.from_dict({"profile": profile, "seed": 5, "wear_severity": 0.5})
+    _, y, setup = _tracked(sim, case)
+    wave, _ = sim.tachometers(case)
+    pulses = pulse_times(wave[0].astype(float), FS)
+    got = healthy_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
+    twin = case.with_(wear_severity=0.0)
+    _, y_twin, _ = _tracked(sim, twin)
+    want = fe2_reference_from_angle(y_twin, setup)
+    np.testing.assert_array_equal(got.bins, want.bins)
+    # the synthesis interpolates the envelopes linearly between coarse time points, to
+    # TIME_TOLERANCE of each line's amplitude; the closed form samples them exactly: they agree to
+    # that (measured 1.1e-5 of the largest line)
+    scale = want.amplitude.max(axis=-1, keepdims=True)
+    assert np.abs(got.amplitude - want.amplitude).max() <= TIME_TOLERANCE * scale.max()
+    np.testing.assert_allclose(got.floor, want.floor, rtol=1e-4)

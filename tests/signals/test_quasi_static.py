@@ -10,10 +10,11 @@ from cbmsynth.signals.case import Case
 from cbmsynth.signals.simulate import QUASI_STATIC_LIMIT, Simulator
 
 FS = 25600.0
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
 
 
 @pytest.fixture(scope="module")
-def sim(model4):
+def sim(model4, one_blas_thread):
     return Simulator(model4)
 
 

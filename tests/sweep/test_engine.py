@@ -330,3 +330,28 @@ def test_a_speed_fluctuation_axis_sweep(tmp_path, oh58c):
     assert cat.signature(6060, 350.1, 4).attrs["speed_fluctuation_pct"] == 0.0
     sig = cat.signature(6060, 350.1, 4, speed_fluctuation_pct=0.5)
     assert sig.attrs["speed_fluctuation_pct"] == 0.5 and sig.attrs["n_records"] == 1
+
+
+def test_tachometer_settings_of_the_spec(tmp_path):
+    """No tachometer: an empty tacho axis, no chunks, a catalog that verifies. An unknown shaft
+    fails the whole sweep before the catalog is touched (it would fail every case)."""
+    from cbmsynth.catalog.verify import verify
+
+    base = FLUCT_SPEC.replace("speed_fluctuation_pct = [0, 0.5]", "")
+    none = tmp_path / "none.toml"
+    none.write_text(base.replace("noise_g = 0.02", "noise_g = 0.02\ntachometers = []"))
+    path = tmp_path / "none"
+    report = run_sweep(str(none), catalog=str(path), workers=1, batch_size=1, progress=False)
+    assert report.n_ok == 2 and not report.batch_errors
+    cat = Catalog.open(str(path))
+    assert cat.tachometers == [] and cat.tachometer().shape == (2, 0, 2560)
+    assert not (path / "signals.zarr" / "tachometer" / "c").exists()
+    assert verify(str(path)).ok
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        base.replace("noise_g = 0.02", 'noise_g = 0.02\ntachometers = [{name = "t", shaft = "Z"}]')
+    )
+    with pytest.raises(InputError, match=r"^signal\.tachometers\.0\.shaft: not a shaft"):
+        run_sweep(str(bad), catalog=str(tmp_path / "bad"), workers=1, progress=False)
+    assert not (tmp_path / "bad").exists()

@@ -688,3 +688,28 @@ def test_case_from_row_needs_the_profile_columns():
     del row["torque_fluctuation_pct"]
     with pytest.raises(InputError, match="^case.torque_fluctuation_pct: missing from the row"):
         case_from_row(row, spec)
+
+
+def test_a_profile_that_stops_the_shaft_is_a_one_line_case_error():
+    """A random fluctuation this large takes the speed below 0 somewhere in the record: the case
+    (not the spec) is invalid, with a one-line reason the worker records as the case's error."""
+    from cbmsynth.sweep.spec import case_from_values
+    from cbmsynth.sweep.worker import case_of
+
+    spec = parse_spec(
+        {
+            "name": "x",
+            "grid": {"speed_fluctuation_pct": [60.0]},
+            "profile": {"speed_fluctuation": "random"},
+        }
+    )
+    row = expand(spec, MH, FV).iloc[0].to_dict()
+    signal, profile = spec.signal.model_dump(mode="json"), spec.profile.model_dump(mode="json")
+    for build in (
+        lambda: case_from_row(row, spec),
+        lambda: case_from_values(row, spec.signal, spec.profile),
+        lambda: case_of(row, signal, profile),
+    ):
+        with pytest.raises(InputError, match="^case: the speed profile takes the input speed") as e:
+            build()
+        assert "\n" not in str(e.value)

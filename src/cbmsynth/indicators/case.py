@@ -97,13 +97,19 @@ def _band_bins(setup: GearSetup, n_revs: int, points_per_rev: int):
     return band, bins
 
 
+def fe2_reference_from_spectrum(amp, setup: GearSetup, n_revs: int, points_per_rev: int
+                                ) -> FE2Reference:
+    """Reduce a healthy reference's order spectrum (..., R P // 2 + 1) for :func:`fe2_set`."""
+    band, bins = _band_bins(setup, n_revs, points_per_rev)
+    return FE2Reference(bins, band, amp[..., bins], DEFAULT_REL_FLOOR * amp.max(axis=-1),
+                        setup.n_harmonics, n_revs, points_per_rev)
+
+
 def fe2_reference_from_angle(y_ref, setup: GearSetup) -> FE2Reference:
     """Reduce a healthy angle-domain reference record (..., R, P) for :func:`fe2_set`."""
     r, p = y_ref.shape[-2:]
     _, amp = order_spectrum(y_ref)
-    band, bins = _band_bins(setup, r, p)
-    return FE2Reference(bins, band, amp[..., bins], DEFAULT_REL_FLOOR * amp.max(axis=-1),
-                        setup.n_harmonics, r, p)
+    return fe2_reference_from_spectrum(amp, setup, r, p)
 
 
 def fe2_reference(x_ref, fs: float, setup: GearSetup, pulse_times=None) -> FE2Reference:

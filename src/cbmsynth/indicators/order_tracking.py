@@ -17,7 +17,8 @@ given angles: it is solved by Newton's method on each spline piece (to round-off
 1e-14 rev), not by the usual shortcut of a second spline of time against angle. For a +-0.5 %
 speed fluctuation at 2 Hz (101 Hz shaft) the two differ by 2e-9 rev, 2 % of the error of either
 against the true angle (1e-7 rev between pulses), so the shortcut would do; at +-5 % / 10 Hz its
-error is 1.5 times larger (5.4e-5 vs 3.6e-5 rev), and the exact inverse costs ~0.1 ms more.
+error is 1.5 times larger (5.4e-5 vs 3.6e-5 rev), and the exact inverse costs no more (0.34 vs
+0.36 ms for 25,600 angles).
 
 **Resampling** (:func:`bandlimited_resample`): a two-stage Kaiser-windowed-sinc interpolator,
 cut-off fs/2 in both stages, designed so that every component below 0.41 fs is reproduced to
@@ -29,17 +30,19 @@ square out / in for white noise) is 0.973: flat to 0.41 fs, rolling off over 0.4
    ``sinc(j - 1/2) kaiser(beta = 13.5)``. Below 0.41 fs the first image is at 0.59 fs; for a
    0.18 fs transition and 120 dB Kaiser's formulas give 44 taps, beta 12.3; 48 taps / 13.5 (tuned
    on the computed error) give <= 6e-7. The odd samples of 24 consecutive points are one window of
-   71 samples times a fixed banded matrix, so the whole record is one BLAS product.
+   71 samples times a fixed banded matrix, so a record takes one BLAS product (faster than an FFT
+   correlation: 0.6 vs 0.9 ms for 3 x 25,600 samples).
 2. Evaluation of the 2x record at the wanted times with the 14-tap ``sinc(tau) kaiser(tau / 7,
    beta = 13)``, tau in half-samples. At 2 fs the band of interest ends at 0.205 and its first
    image starts at 0.795, hence the short kernel (<= 2.1e-6). Its phases form a continuum: the
    weight of each tap as a function of the fractional position u is a degree-9 polynomial in
    ``2u - 1`` (a Farrow structure; Chebyshev interpolation at 64 phases, weight error 6e-9), so
    the weights of all evaluation points are one matrix product. A table of 512 phases with linear
-   interpolation between them is as accurate but its row gathers cost ~3x as much per case.
+   interpolation between them would do too (it adds 5e-7), but gathering its rows costs 1.4x as
+   much.
 
-The per-case cost is the number of (point, tap) weights: a single stage needs 40 taps per point
-for the same accuracy, the 2x stage (a fixed filter) cuts that to 14. Evaluation times closer
+The per-case cost is mostly the number of (point, tap) weights: a single stage needs 40-44 taps per
+point for the same accuracy, the 2x stage (a fixed filter) cuts that to 14. Evaluation times closer
 than :data:`EDGE_SAMPLES` samples to either end of the record (where some taps of either stage
 would fall outside it) are refused; :func:`angle_domain` uses only revolutions fully inside.
 
@@ -121,7 +124,7 @@ _FARROW.setflags(write=False)
 
 
 #: stage 1 as a matrix product: the odd samples of _B1 consecutive half-sample points are one
-#: window of _W1 samples times a banded (W1, B1) matrix, so the whole record is one BLAS call
+#: window of _W1 samples times a banded (W1, B1) matrix, so a record is one BLAS call
 _B1 = 24
 _W1 = _B1 + 2 * _L1 - 1
 
@@ -349,20 +352,9 @@ def _tach_angle(t, ppr):
 _NEWTON_STEP_TOL = 1e-8
 
 
-def _times_at(spline, ppr, theta):
-    """Times (s) at which the tach-angle spline equals ``theta`` (M,), rev, inside its span.
-
-    Pulse ``k`` is at angle ``k / ppr`` exactly, so the spline piece of each angle is
-    ``floor(theta ppr)``; on it Newton's method solves ``c3 tau^3 + c2 tau^2 + c1 tau = d`` from
-    the secant guess (exact at both ends of the piece), converging quadratically in 1-3 steps.
-    """
-    knots = spline.x
-    i = (theta * ppr).astype(np.intp)  # theta >= 0: truncation is floor
-    np.clip(i, 0, knots.size - 2, out=i)
-    d = theta - i / ppr  # rev past knot i
-    c3, c2, c1 = spline.c[0].take(i), spline.c[1].take(i), spline.c[2].take(i)
-    tau = d * ppr
-    tau *= np.diff(knots).take(i)
+def _newton(c3, c2, c1, tau, d):
+    """Solve ``c3 tau^3 + c2 tau^2 + c1 tau = d`` (arrays broadcasting to tau's shape) by Newton's
+    method from ``tau`` (in place): quadratic convergence, 1-3 steps from the secant guess."""
     for _ in range(30):
         q = c3 * tau
         p = q + c2
@@ -377,11 +369,40 @@ def _times_at(spline, ppr, theta):
         p /= q
         tau -= p
         if np.abs(p).max() < _NEWTON_STEP_TOL:
-            break
-    else:  # pragma: no cover - a monotonic cubic converges in a few steps
-        raise InputError("pulse_times", "angle inversion did not converge")
-    tau += knots.take(i)
-    return tau
+            return tau
+    raise InputError("pulse_times", "angle inversion did not converge")  # pragma: no cover
+
+
+def _times_at(spline, ppr, ratio, first, n_revs, p_pts):
+    """Times (s), (R P,), of the monitored angles ``first + r + j / P`` (rev), r < R, j < P.
+
+    Pulse ``k`` is at tach angle ``k / ppr`` exactly, so the spline piece of tach angle ``theta``
+    is ``floor(theta ppr)``; on it ``c3 tau^3 + c2 tau^2 + c1 tau = theta - k / ppr`` is solved
+    by :func:`_newton` from the secant guess (exact at both ends of the piece). When a monitored
+    revolution spans a whole number ``m`` of pieces holding ``P / m`` points each (the tach on the
+    monitored shaft: ``m = ppr``), the pieces are the rows of an (R m, P / m) grid.
+    """
+    knots, h = spline.x, np.diff(spline.x)
+    c3, c2, c1 = spline.c[0], spline.c[1], spline.c[2]
+    per_rev = ppr / ratio  # spline pieces per monitored revolution
+    m = int(round(per_rev))
+    if m >= 1 and abs(per_rev - m) < 1e-12 and p_pts % m == 0:
+        q = p_pts // m
+        i = np.arange(first * m, (first + n_revs) * m)[:, None]  # (R m, 1)
+        d = (np.arange(q) / (q * ppr))[None, :]  # tach rev past the piece's knot
+        c3, c2, c1, h, t0 = c3[i], c2[i], c1[i], h[i], knots[i]
+    else:
+        theta = (first + np.arange(n_revs, dtype=float))[:, None] + np.arange(p_pts) / p_pts
+        theta = theta.ravel()
+        theta /= ratio  # tach revolutions
+        i = (theta * ppr).astype(np.intp)  # theta >= 0: truncation is floor
+        np.minimum(i, knots.size - 2, out=i)
+        d = theta - i / ppr
+        c3, c2, c1, h, t0 = c3.take(i), c2.take(i), c1.take(i), h.take(i), knots.take(i)
+    tau = d * ppr * h
+    tau = _newton(c3, c2, c1, tau, d)
+    tau += t0
+    return tau.ravel()
 
 
 def _revolution_plan(times, ppr, ratio, n, fs):
@@ -476,7 +497,6 @@ def angle_domain(x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev
         p_pts = int(2 ** np.ceil(np.log2(max(spr, 4.0))))
     else:
         p_pts = _positive_int(n_points_per_rev, "n_points_per_rev", minimum=4)
-    frac = np.arange(p_pts) / p_pts
     # which tach record each output record uses
     which = np.broadcast_to(np.arange(tach_records.shape[0]).reshape(pt.shape[:-1]), lead).ravel()
     xb = np.broadcast_to(a, lead + (n,)).reshape(-1, n)
@@ -488,9 +508,7 @@ def angle_domain(x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev
         every = rows.size == out.shape[0]
         res = out if every else np.empty((rows.size, out.shape[1]))
         x2 = _upsample2(xb if every else xb[rows])
-        theta = (first + np.arange(n_revs))[:, None] + frac
-        theta /= ratio
-        pos2 = _times_at(spline, ppr, theta.ravel())
+        pos2 = _times_at(spline, ppr, ratio, first, n_revs, p_pts)
         pos2 *= 2.0 * fs  # 2x-rate samples
         for start in range(0, pos2.size, _CHUNK):
             stop = min(start + _CHUNK, pos2.size)
@@ -498,6 +516,39 @@ def angle_domain(x, fs, pulse_times, pulses_per_rev=1, ratio=1, n_points_per_rev
         if res is not out:
             out[rows] = res
     return out.reshape(lead + (n_revs, p_pts))
+
+
+def revolution_times(pulse_times, fs, n, pulses_per_rev=1, ratio=1, n_revs=None, points=4):
+    """Times (s) at ``points`` uniform angles per revolution of the revolutions that
+    :func:`angle_domain` resamples (the same first revolution, the same angle model): angle
+    ``r0 + m / points`` of the monitored shaft, ``m = 0 .. n_revs * points - 1``.
+
+    Parameters
+    ----------
+    pulse_times : array_like, shape (K,)
+        One record's tach pulse times, s.
+    fs : float
+        Sampling frequency, Hz.
+    n : int
+        Record length, samples.
+    pulses_per_rev, ratio, n_revs :
+        As :func:`angle_domain`.
+    points : int
+        Angles per revolution.
+
+    Returns
+    -------
+    ndarray, shape (n_revs * points,)
+    """
+    fs = _positive(fs, "fs")
+    ppr = _positive_int(pulses_per_rev, "pulses_per_rev")
+    ratio = _positive(ratio, "ratio")
+    spline, first, available, _ = _revolution_plan(np.asarray(pulse_times, float), ppr, ratio,
+                                                   int(n), fs)
+    r = available if n_revs is None else _positive_int(n_revs, "n_revs")
+    if r > available or r < 1:
+        raise InputError("n_revs", f"only {available} usable revolutions", r)
+    return _times_at(spline, ppr, ratio, first, r, int(points))
 
 
 def order_tracked_tsa(

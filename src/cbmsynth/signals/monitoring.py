@@ -6,8 +6,15 @@ import numpy as np
 import xarray as xr
 
 from ..errors import InputError
-from ..indicators.case import GearSetup, angle_record, case_indicators, fe2_reference_from_angle
-from ..indicators.order_tracking import pulse_times
+from ..indicators.case import (
+    GearSetup,
+    angle_record,
+    case_indicators,
+    fe2_reference_from_angle,
+    fe2_reference_from_spectrum,
+    nominal_pulses,
+)
+from ..indicators.order_tracking import pulse_times, revolution_times
 from ..model.build import Model
 from ..solve.kinematics import kinematics
 from .synthesis import STANDARD_GRAVITY
@@ -106,17 +113,50 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
     }
 
 
+#: angles per revolution at which a varying case's line envelopes are sampled for its FE2
+#: reference: far above the envelopes' bandwidth (a few cycles per record) plus the band offsets
+ENVELOPE_POINTS_PER_REV = 4
+
+
 def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
                           points_per_rev: int):
-    """FE2 reference of a case with a varying speed or torque: its noise-free healthy twin (same
-    profile, same seed, so the same speed history and tachometer), order-tracked like the case and
-    reduced to ``n_revs`` revolutions of ``points_per_rev`` points, in the case's units. (A constant
-    case's reference comes in closed form from its lines: ``sweep.worker.fe2_reference_of``.) Like
-    every FE2 reference the catalog computes, it is the model's own: an oracle no monitoring system
-    has."""
+    """FE2 reference of a case with a varying speed or torque: the order spectrum of its noise-free
+    healthy twin (same profile and seed, so the same speed history and tachometer), order-tracked
+    like the case over ``n_revs`` revolutions, in the case's units. (A constant case's reference
+    comes in closed form from its lines: ``sweep.worker.fe2_reference_of``.) Like every FE2
+    reference the catalog computes it is the model's own: an oracle no monitoring system has.
+
+    In closed form from the lines' envelopes, without synthesising or resampling the twin: in the
+    angle domain line ``l`` is ``Re B_l(theta) exp(2 pi i o_l theta)`` (``o_l`` an integer order of
+    the monitored shaft, ``B_l`` slowly varying), so its Hann spectrum at bin ``o_l R + d`` is
+    ``(2 / M) |sum_m w_m B_l(theta_m) exp(-2 pi i d m / M)|``, one FFT of the windowed envelope
+    sampled at ``M = ENVELOPE_POINTS_PER_REV R`` uniform angles (exact while the envelope and the
+    offsets stay below ``M / 2`` cycles per record; the other lines and the negative-frequency
+    images, 19 orders and more away, are left out: their Hann leakage is below 1e-9)."""
+    fs = case.signal.fs_hz
     healthy = case.model_copy(update={"wear_severity": 0.0})
-    x, _ = sim.clean(healthy)
+    if pulse_times is None:
+        pulses, ppr, ratio = nominal_pulses(case.signal.n_samples, fs, setup.shaft_hz), 1, 1.0
+    else:
+        pulses, ppr, ratio = pulse_times, setup.pulses_per_rev, setup.tach_ratio
+    q = ENVELOPE_POINTS_PER_REV
+    times = revolution_times(pulses, fs, case.signal.n_samples, ppr, ratio, n_revs, q)
+    orders, env = sim.line_amplitudes(healthy, times)  # (M, ch, lines), m/s^2
     if case.signal.units == "g":
-        x = x / STANDARD_GRAVITY
-    y = angle_record(x, case.signal.fs_hz, setup, pulse_times, n_points_per_rev=points_per_rev)
-    return fe2_reference_from_angle(y[..., :n_revs, :], setup)
+        env = env / STANDARD_GRAVITY
+    shaft_order = setup.shaft_hz / (case.input_speed_rpm / 60.0)
+    o = orders / shaft_order
+    if not np.allclose(o, np.rint(o), rtol=0, atol=1e-9):
+        raise InputError("orders", "the closed-form reference needs integer line orders", o)
+    m = times.size
+    hann = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(m) / m)
+    spec = np.fft.fft(hann[:, None, None] * env, axis=0) * (2.0 / m)  # offset d at index d % m
+    n_bins = n_revs * points_per_rev // 2 + 1
+    amp = np.zeros(env.shape[1:2] + (n_bins,))
+    centre = np.rint(o * n_revs).astype(int)
+    offsets = np.arange(-(m // 2) + 1, m // 2)
+    for line, k0 in enumerate(centre):
+        k = k0 + offsets
+        ok = (k >= 0) & (k < n_bins) & (o[line] < points_per_rev / 2)
+        amp[:, k[ok]] = np.abs(spec[offsets[ok] % m, :, line]).T
+    return fe2_reference_from_spectrum(amp, setup, n_revs, points_per_rev)

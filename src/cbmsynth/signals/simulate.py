@@ -64,6 +64,22 @@ TIME_TOLERANCE = 1e-4
 
 
 @dataclass(frozen=True)
+class _Lines:
+    """A case's lines: input-shaft orders (all), which are kept (below Nyquist), the speed history,
+    the coarse time grid (None at constant speed), the amplitude envelope ``amplitude_at(times) ->
+    (m, ch, kept lines)`` without the torque ripple, the first-order term's size, and the constant
+    amplitudes (ch, kept lines) at constant speed."""
+
+    orders: np.ndarray
+    keep: np.ndarray
+    history: object
+    grid: object
+    amplitude_at: object
+    quasi_static_error: float
+    steady: np.ndarray | None
+
+
+@dataclass(frozen=True)
 class ResponseBasis:
     """Acceleration per unit load amplitude of each excitation line at one speed.
 
@@ -162,8 +178,8 @@ class Simulator:
             )
         return self._phasor_cache[key]
 
-    def clean(self, case: Case) -> tuple[np.ndarray, dict]:
-        """Noise-free acceleration (n_ch, n_samples) float64, m/s^2, and metadata."""
+    def _lines(self, case: Case) -> _Lines:
+        """The case's lines below Nyquist and their amplitudes as a function of time."""
         self._check(case)
         sig: SignalSettings = case.signal
         n, fs = sig.n_samples, sig.fs_hz
@@ -172,7 +188,7 @@ class Simulator:
         orders = np.concatenate([e.input_orders for e in exc]).astype(float)
         loads = np.concatenate([e.amplitudes for e in exc])
         history = case.speed_history()
-        t = time_vector(fs, n)
+        grid = None
         if history.constant:
             w_lo = w_hi = history.w0
         else:
@@ -190,49 +206,75 @@ class Simulator:
         kept = [r for r, k in zip(responses, keep, strict=True) if k]
         if history.constant:
             freqs = orders[keep] * history.w0 / (2 * np.pi)
-            amp = np.stack([r.acceleration(f) for r, f in zip(kept, freqs, strict=True)])
-            amp = amp * loads[keep, None]
-            clean = harmonic_sum(amp.T, *self._phasors(freqs, fs, n))
-            phi = None
-            qs = 0.0
-        else:
-            rate = grid.max_rate
-            qs = max(
-                quasi_static_error(r, o * w_lo / (2 * np.pi), o * w_hi / (2 * np.pi),
-                                   o * rate / (2 * np.pi))
-                for r, o in zip(kept, orders[keep], strict=True)
+            steady = np.stack([r.acceleration(f) for r, f in zip(kept, freqs, strict=True)])
+            steady = (steady * loads[keep, None]).T  # (ch, lines)
+
+            def amplitude_at(times):
+                return np.broadcast_to(steady, (np.size(times),) + steady.shape)
+
+            return _Lines(orders, keep, history, grid, amplitude_at, 0.0, steady)
+        rate = grid.max_rate
+        qs = max(
+            quasi_static_error(r, o * w_lo / (2 * np.pi), o * w_hi / (2 * np.pi),
+                               o * rate / (2 * np.pi))
+            for r, o in zip(kept, orders[keep], strict=True)
+        )
+        if qs > QUASI_STATIC_LIMIT:
+            raise InputError(
+                "profile",
+                f"the speed changes too fast for the quasi-static response (first-order "
+                f"term {qs:.3g} > {QUASI_STATIC_LIMIT:g}: a line sweeps more than "
+                f"{QUASI_STATIC_LIMIT:g} of a mode's half-power bandwidth within its decay "
+                f"time); slow the ramp or the fluctuation",
+                f"{history.w0 * 60 / (2 * np.pi):g} -> {history.w1 * 60 / (2 * np.pi):g} rpm, "
+                f"max {rate * 60 / (2 * np.pi):.4g} rpm/s",
             )
-            if qs > QUASI_STATIC_LIMIT:
-                raise InputError(
-                    "profile",
-                    f"the speed changes too fast for the quasi-static response (first-order "
-                    f"term {qs:.3g} > {QUASI_STATIC_LIMIT:g}: a line sweeps more than "
-                    f"{QUASI_STATIC_LIMIT:g} of a mode's half-power bandwidth within its decay "
-                    f"time); slow the ramp or the fluctuation",
-                    f"{history.w0 * 60 / (2 * np.pi):g} -> {history.w1 * 60 / (2 * np.pi):g} rpm, "
-                    f"max {rate * 60 / (2 * np.pi):.4g} rpm/s",
-                )
-            nodes, step, w_first = _speed_nodes(kept, orders[keep], w_lo, w_hi)
-            nodes = nodes * loads[keep, None]
-            line_rate = 1j * orders[keep][None, :, None]
+        nodes, step, w_first = _speed_nodes(kept, orders[keep], w_lo, w_hi)
+        nodes = nodes * loads[keep, None]
+        line_rate = 1j * orders[keep][None, :, None]
 
-            def amplitude_at(times):  # (m,) s -> (m, ch, lines): steady state + sweep term
-                h = interpolate_nodes(nodes, (history.speed(times) - w_first) / step)
-                rate = history.acceleration(times)[:, None, None]
-                return (h[:, 0] + line_rate * rate * h[:, 1]).transpose(0, 2, 1)
+        def amplitude_at(times):  # (m,) s -> (m, ch, lines): steady state + sweep term
+            h = interpolate_nodes(nodes, (history.speed(times) - w_first) / step)
+            rate = history.acceleration(times)[:, None, None]
+            return (h[:, 0] + line_rate * rate * h[:, 1]).transpose(0, 2, 1)
 
+        return _Lines(orders, keep, history, grid, amplitude_at, qs, None)
+
+    def line_amplitudes(self, case: Case, times) -> tuple[np.ndarray, np.ndarray]:
+        """The lines' orders of the input shaft (lines,) and their complex acceleration amplitudes
+        (m, ch, lines), m/s^2, at ``times`` (m,) s, torque ripple included: the slowly varying
+        envelope of :meth:`clean`, ``x_c(t) = Re sum_l A_cl(t) exp(i rho_l phi(t))``."""
+        lines = self._lines(case)
+        times = np.asarray(times, float)
+        amp = lines.amplitude_at(times)
+        if not case.profile.constant_torque:
+            gain = torque_gain(case.profile, self.mast_ratio * lines.history.angle(times))
+            amp = amp * gain[:, None, None]
+        return lines.orders[lines.keep], amp
+
+    def clean(self, case: Case) -> tuple[np.ndarray, dict]:
+        """Noise-free acceleration (n_ch, n_samples) float64, m/s^2, and metadata."""
+        sig: SignalSettings = case.signal
+        n, fs = sig.n_samples, sig.fs_hz
+        lines = self._lines(case)
+        orders, keep, history = lines.orders, lines.keep, lines.history
+        if lines.steady is not None:
+            freqs = orders[keep] * history.w0 / (2 * np.pi)
+            clean = harmonic_sum(lines.steady, *self._phasors(freqs, fs, n))
+            phi = None
+        else:
             phi = history.angle_samples(fs, n)
-            clean = grid.synthesise(amplitude_at, order_phasors(orders[keep], phi))
+            clean = lines.grid.synthesise(lines.amplitude_at, order_phasors(orders[keep], phi))
         if not case.profile.constant_torque:
             if phi is None:
-                phi = history.w0 * t
+                phi = history.w0 * time_vector(fs, n)
             clean = clean * torque_gain(case.profile, self.mast_ratio * phi)
         f_mean = orders * history.mean / (2 * np.pi)
         meta = {
             "harmonics_hz": f_mean[keep].tolist(),
             "dropped_harmonics_hz": f_mean[~keep].tolist(),
             "orders": orders[keep].tolist(),
-            "quasi_static_error": qs,
+            "quasi_static_error": lines.quasi_static_error,
         }
         return clean, meta
 

@@ -69,6 +69,7 @@ __all__ = [
     "spec_hash",
     "expand",
     "case_from_row",
+    "case_from_values",
     "model_key_columns",
     "CASE_COLUMNS",
 ]
@@ -722,9 +723,28 @@ def case_from_row(row, spec: SweepSpec) -> Case:
             except AttributeError:
                 raise InputError(f"case.{name}", "missing from the row") from None
 
+    return _build_case(get, spec.signal, spec.profile)
+
+
+def case_from_values(row: Mapping, signal: SignalSettings, profile: ProfileSpec | Mapping) -> Case:
+    """:func:`case_from_row` from a plain mapping, the signal settings and the fixed profile (a
+    :class:`ProfileSpec` or its ``model_dump``): what a worker holds instead of the spec. The same
+    row gives the equal case."""
+
+    def get(name):
+        try:
+            return row[name]
+        except KeyError:
+            raise InputError(f"case.{name}", "missing from the row") from None
+
+    return _build_case(get, signal, profile)
+
+
+def _build_case(get, signal: SignalSettings, profile) -> Case:
+    """The case of the values ``get(name)``; one-line InputErrors naming ``case.<field>``."""
     speed_pct, torque_pct = (float(get(axis)) for axis in PROFILE_AXES)
     try:
-        profile = operating_profile(spec.profile, speed_pct, torque_pct)
+        case_profile = operating_profile(profile, speed_pct, torque_pct)
     except ValidationError as err:
         loc, msg, value = validation_message(err)
         raise InputError(f"case.profile.{loc}" if loc else "case.profile", msg, value) from None
@@ -735,7 +755,7 @@ def case_from_row(row, spec: SweepSpec) -> Case:
             "n_planets": int(get("n_planets")),
             "wear_severity": float(get("wear_severity")),
             "seed": int(get("seed")),
-            "profile": profile,
-            "signal": spec.signal,
+            "profile": case_profile,
+            "signal": signal,
         }
     )

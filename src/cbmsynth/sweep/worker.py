@@ -35,7 +35,7 @@ from ..signals.case import Case, SignalSettings
 from ..signals.monitoring import gear_setup, healthy_fe2_reference
 from ..signals.simulate import Simulator
 from ..signals.synthesis import STANDARD_GRAVITY
-from .spec import PROFILE_AXES, operating_profile
+from .spec import PROFILE_AXES, case_from_values
 
 CASE_PARAMETERS = (
     "input_speed_rpm",
@@ -83,18 +83,9 @@ def _simulator(config_json: str, n_planets: int, channels: tuple[str, ...]) -> S
 
 def case_of(row: dict, signal: dict, profile: dict | None = None) -> Case:
     """The case of one row of the case table (equal to :func:`~cbmsynth.sweep.spec.case_from_row`
-    of the same row and spec); ``profile`` is the spec's fixed ``[profile]`` as a dict."""
-    return Case(
-        input_speed_rpm=row["input_speed_rpm"],
-        input_torque_nm=row["input_torque_nm"],
-        n_planets=int(row["n_planets"]),
-        wear_severity=row["wear_severity"],
-        seed=int(row["seed"]),
-        profile=operating_profile(
-            profile or {}, row["speed_fluctuation_pct"], row["torque_fluctuation_pct"]
-        ),
-        signal=SignalSettings(**signal),
-    )
+    of the same row and spec); ``profile`` is the spec's fixed ``[profile]`` as a dict. Invalid
+    values (a speed profile that reaches 0 rpm) raise a one-line InputError naming the field."""
+    return case_from_values(row, SignalSettings(**signal), profile or {})
 
 
 def reference(sim: Simulator, case: Case):
