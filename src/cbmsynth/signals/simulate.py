@@ -117,6 +117,7 @@ class Simulator:
         self.damping = damping_matrix(model)
         self._responses: dict = {}
         self._phasor_cache: dict[tuple, tuple] = {}
+        self._node_cache: dict[tuple, tuple] = {}
         stages = model.stages
         self.n_planets = stages[0].n_planets if stages else None
         # the main rotor turns with the planetary carrier (the mast); without a stage, the last shaft
@@ -229,7 +230,10 @@ class Simulator:
                 f"{history.w0 * 60 / (2 * np.pi):g} -> {history.w1 * 60 / (2 * np.pi):g} rpm, "
                 f"max {rate * 60 / (2 * np.pi):.4g} rpm/s",
             )
-        nodes, step, w_first = _speed_nodes(kept, orders[keep], w_lo, w_hi)
+        key = (tuple(orders[keep]), w_lo, w_hi)
+        if key not in self._node_cache:  # shared by a case and its healthy twin
+            _bounded_put(self._node_cache, key, _speed_nodes(kept, orders[keep], w_lo, w_hi), 4)
+        nodes, step, w_first = self._node_cache[key]
         nodes = nodes * loads[keep, None]
         line_rate = 1j * orders[keep][None, :, None]
 
