@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from cbmsynth.indicators import tsa
-from cbmsynth.indicators.fe2 import amplitude_spectrum, fe2_spectrum
 from cbmsynth.indicators.case import (
     angle_indicators,
     angle_record,
     fe2_reference_from_angle,
 )
+from cbmsynth.indicators.fe2 import amplitude_spectrum, fe2_spectrum
 from cbmsynth.indicators.order_tracking import pulse_times
 from cbmsynth.signals.case import Case
 from cbmsynth.signals.monitoring import dataset_indicators, gear_setup, healthy_fe2_reference

@@ -1,5 +1,11 @@
 """Time-synchronous averaging and the signals derived from the TSA.
 
+The catalog's indicators use the order-tracked TSA of :mod:`.order_tracking` (tachometer pulses,
+band-limited resampling); :func:`time_synchronous_average` here resamples with a cubic spline at an
+exactly known constant speed and is kept as the simple reference of the textbook definition (its
+spline errs by up to 1e-2 of the TSA rms at lines near 0.4 fs). The regular / residual / difference
+signals below apply to either TSA.
+
 The shaft speed is known exactly (equivalent to an ideal once-per-revolution tachometer whose
 pulse is at t = 0), so each revolution ``r`` is resampled onto the angular grid
 ``theta_j = j / P`` rev, ``j = 0..P-1``, at times ``t_rj = (r + j/P) / f_shaft`` with a cubic
