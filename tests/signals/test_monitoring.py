@@ -1,6 +1,8 @@
 """Indicators of simulated records, order-tracked from their tachometer: healthy reads healthy at
 any speed and with speed fluctuation (the issue's acceptance numbers)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -156,25 +158,49 @@ def _frequency_domain_fe2_max(x, ref, mesh_hz):
     return np.nanmax(np.where(bands.any(axis=0), per_bin, np.nan), axis=-1)
 
 
-def test_healthy_jittered_fe2_is_no_longer_inflated(sim):
+def test_healthy_jittered_fe2_stays_below_the_healthy_threshold(sim):
     """+-0.5 % / 2 Hz jitter on healthy records with 0.02 g noise. main's FE2 (spectra in Hz against
-    the constant-speed reference) reads fe2_max ~99 on them. Order-tracked, against the noise-free
-    healthy twin (the catalog's reference for a varying profile), the healthy threshold of that
-    condition (largest fe2_max of 30 noise seeds) is 17-1,700 x lower (C, the noisiest channel,
-    least), and a new healthy
-    record stays below it. It is still 20-60 x the constant-speed threshold at A and B (0.05 vs
-    8e-4 at A): the jittered reference's modulation sidebands put low-energy bins above FE2's -60 dB
-    floor, where the noise weighs more (left to the FE2 baseline work of issue 14). Against the
-    constant-speed reference a jittered record reads fe2 ~2.7: the response's curvature in speed
-    changes its lines by up to 16 %, so a reference must share the profile."""
-    jittered = _healthy_fe2(sim, JITTER, range(30))
-    threshold = jittered.max(axis=0)
-    assert np.all(_healthy_fe2(sim, JITTER, [1000]) < threshold)
+    the constant-speed reference) reads fe2_max ~89 on them. Order-tracked, against the noise-free
+    healthy twin (the catalog's reference for a varying profile), they read like constant-speed
+    healthy records: against the healthy threshold at a 1 % false-alarm rate (the 99th percentile of
+    100 constant-speed healthy records that differ only in noise), at most 3 of 30 jittered healthy
+    records exceed it at A and B (a 1 % rate gives >= 3 with probability 0.3 %; measured 0 and 1).
+    At C, whose weak harmonics sit near the noise, the jittered distribution is wider (median 1.0
+    against 0.72, 90th percentile 4.0 against 2.2; 4 of 30 exceed): the jittered lines' broader
+    main lobes put more bins above the band floor, and fe2_max is a maximum over them. Asserted as
+    measured: the median within 1.5 x.
+    (Against the constant-speed reference a jittered record reads fe2 ~2.7: the response's
+    curvature in speed changes its lines by up to 16 %, so a reference must share the profile.)"""
+    constant = _healthy_fe2(sim, {}, range(100))
+    threshold = np.percentile(constant, 99, axis=0)
+    jittered = _healthy_fe2(sim, JITTER, range(100, 130))
+    assert np.all((jittered[:, :2] > threshold[:2]).sum(axis=0) <= 3), (jittered.max(0), threshold)
+    assert np.median(jittered[:, 2]) <= 1.5 * np.median(constant[:, 2])
     ref = sim.clean(Case())[0]
-    x = sim.accelerations(Case.from_dict({"profile": JITTER, "seed": 1000,
+    x = sim.accelerations(Case.from_dict({"profile": JITTER, "seed": 100,
                                           "signal": {"noise_g": 0.02}}))[0].astype(float)
     old = _frequency_domain_fe2_max(x, ref, gear_setup(sim.model, 6060.0, FS).mesh_hz)
-    assert np.all(threshold <= 0.1 * old), (threshold, old)  # measured 1,700 / 90 / 17 x
+    assert np.all(old > 10), old  # what the order tracking removes
+
+
+def test_weak_reference_bins_are_left_out_of_fe2(sim):
+    """A bin whose reference is more than 20 dB below its band's peak does not count: a large
+    relative change there does not move fe2_max, one in the main lobe does."""
+    _, y, setup = _tracked(sim, Case())
+    ref = fe2_reference_from_angle(y, setup)
+    base = angle_indicators(np.zeros((3, 10)), y, setup, ref)["fe2_max"]
+    assert np.all(base == 0.0)
+    sel = np.flatnonzero(ref.band == 1)
+    r = ref.amplitude[0, sel]
+    weak = sel[(r < 0.1 * r.max()) & (r >= ref.floor[0])]
+    strong = sel[r >= 0.1 * r.max()]
+    changed = ref.amplitude.copy()
+    changed[0, weak] *= 2.0  # fe2 100 at those bins, were they counted
+    shifted = dataclasses.replace(ref, amplitude=changed)
+    assert angle_indicators(np.zeros((3, 10)), y, setup, shifted)["fe2_h2"][0] < 1e-9
+    changed[0, strong[0]] *= 1.1
+    shifted = dataclasses.replace(ref, amplitude=changed)
+    assert angle_indicators(np.zeros((3, 10)), y, setup, shifted)["fe2_h2"][0] > 0.5
 
 
 def test_dataset_indicators_track_the_file_tachometer(sim):

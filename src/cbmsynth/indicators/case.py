@@ -28,6 +28,13 @@ from .order_tracking import angle_domain, order_spectrum
 #: 101 Hz (6,060 rpm), wider than the Hann main lobe (+-1 bin = 1/R order), narrower than the
 #: closest sideband spacing (shaft B, 0.27 order)
 FE2_HALF_WIDTH_ORDERS = 0.05
+#: bins of a band whose reference is this far below the band's peak are excluded from FE2 (-20 dB):
+#: FE2 compares the shape of each mesh harmonic's peak, and its ``100 (d / r)^2`` weighting lets
+#: the measurement noise at weak bins dominate the band maximum. At constant speed the kept bins
+#: are the line's Hann main lobe (-6 dB), unchanged; with a varying speed the reference's weak
+#: modulation sidebands (-20 to -60 dB) are left out: with them, +-0.5 % / 2 Hz jitter at 0.02 g
+#: noise raised the healthy fe2_max 50x at A (0.04 against 8e-4), from noise alone
+FE2_BAND_REL_FLOOR = 0.1
 
 
 @dataclass(frozen=True)
@@ -142,7 +149,8 @@ def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
     angle-domain record (..., R', P) with R' >= the reference's R (its first R revolutions are used).
 
     Per bin ``FE2 = 100 ((s - r) / r)^2`` (:func:`fe2_spectrum`), bins where the reference is below
-    its floor excluded; a band with no valid bin gives NaN.
+    its floor or below ``FE2_BAND_REL_FLOOR`` of its band's peak excluded; a band with no valid bin
+    gives NaN.
     """
     if y.shape[-2] < reference.n_revs or y.shape[-1] != reference.points_per_rev:
         raise InputError(
@@ -154,7 +162,10 @@ def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
     per_bin = fe2_spectrum(amp[..., reference.bins], reference.amplitude, floor=reference.floor)
     out = {}
     for k in range(reference.n_bands):
-        vals = per_bin[..., reference.band == k]
+        sel = reference.band == k
+        r = reference.amplitude[..., sel]
+        weak = r < FE2_BAND_REL_FLOOR * r.max(axis=-1, keepdims=True, initial=0.0)
+        vals = np.where(weak, np.nan, per_bin[..., sel])
         with np.errstate(all="ignore"):
             best = (
                 np.nanmax(np.where(np.isnan(vals), -np.inf, vals), axis=-1)

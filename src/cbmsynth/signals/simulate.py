@@ -247,10 +247,14 @@ class Simulator:
     def line_amplitudes(self, case: Case, times) -> tuple[np.ndarray, np.ndarray]:
         """The lines' orders of the input shaft (lines,) and their complex acceleration amplitudes
         (m, ch, lines), m/s^2, at ``times`` (m,) s, torque ripple included: the slowly varying
-        envelope of :meth:`clean`, ``x_c(t) = Re sum_l A_cl(t) exp(i rho_l phi(t))``."""
+        envelope of :meth:`clean`, ``x_c(t) = Re sum_l A_cl(t) exp(i rho_l phi(t))``, exactly as
+        :meth:`clean` synthesises it (so a reference built from it matches the signal)."""
         lines = self._lines(case)
         times = np.asarray(times, float)
-        amp = lines.amplitude_at(times)
+        if lines.grid is None:
+            amp = lines.amplitude_at(times)
+        else:  # as synthesised: linear between the coarse grid's points
+            amp = lines.grid.envelope(lines.amplitude_at, times)
         if not case.profile.constant_torque:
             gain = torque_gain(case.profile, self.mast_ratio * lines.history.angle(times))
             amp = amp * gain[:, None, None]
@@ -444,17 +448,30 @@ class _CoarseGrid:
         m = -(-self.n // block) + 1
         return np.arange(m) * (block / self.fs)
 
-    def synthesise(self, amplitude_at, phasors: np.ndarray) -> np.ndarray:
-        """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(times)`` (m, ch, lines) and
-        ``E = phasors`` (lines, n)."""
+    def coarse(self, amplitude_at) -> tuple[int, np.ndarray]:
+        """The block ``D`` and the amplitudes (m, ch, lines) on the grid of every ``D`` samples."""
         block = self.block
         while True:
             amp = amplitude_at(self._times(block))
             scale = np.abs(amp).max(axis=0, keepdims=True)
             second = np.abs(np.diff(amp, 2, axis=0)).max(axis=0, keepdims=True) / 8
             if block == 1 or np.all(second <= TIME_TOLERANCE * scale[0]):
-                break
+                return block, amp
             block //= 2
+
+    def envelope(self, amplitude_at, times) -> np.ndarray:
+        """The amplitudes (m, ch, lines) at ``times`` (s) exactly as :meth:`synthesise` uses them:
+        linear between the coarse grid's points."""
+        block, amp = self.coarse(amplitude_at)
+        pos = np.clip(np.asarray(times, float) * self.fs / block, 0, amp.shape[0] - 1)
+        i = np.minimum(pos.astype(np.intp), amp.shape[0] - 2)
+        f = (pos - i)[:, None, None]
+        return amp[i] * (1 - f) + amp[i + 1] * f
+
+    def synthesise(self, amplitude_at, phasors: np.ndarray) -> np.ndarray:
+        """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(times)`` (m, ch, lines) and
+        ``E = phasors`` (lines, n)."""
+        block, amp = self.coarse(amplitude_at)
         n_lines, n = phasors.shape
         m = amp.shape[0] - 1
         e = np.zeros((n_lines, m * block), complex)
