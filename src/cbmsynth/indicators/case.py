@@ -77,7 +77,27 @@ def angle_record(x, fs: float, setup: GearSetup, pulse_times=None, n_revs=None,
         pulses, ppr, ratio = nominal_pulses(x.shape[-1], fs, setup.shaft_hz), 1, 1.0
     else:
         pulses, ppr, ratio = pulse_times, setup.pulses_per_rev, setup.tach_ratio
+    if n_points_per_rev is None:
+        n_points_per_rev = points_per_rev(pulses, fs, ppr, ratio)
     return angle_domain(x, fs, pulses, ppr, ratio, n_points_per_rev, n_revs)
+
+
+#: the angular grid's points per revolution are a multiple of this (an even TSA length whose DFT
+#: is fast), at least the samples per revolution: no angular decimation
+POINTS_QUANTUM = 32
+
+
+def points_per_rev(pulse_times, fs: float, pulses_per_rev: int = 1, ratio: float = 1.0) -> int:
+    """Angular samples per revolution of the monitored shaft: the samples per revolution at the
+    mean speed of the record (the slowest of several), rounded up to a multiple of
+    ``POINTS_QUANTUM``. (A power of two, the other habit, would cost up to 2x the resampling work
+    below 6,000 rpm for nothing: every TSA length is a fast FFT size here.)"""
+    t = np.asarray(pulse_times, float).reshape(-1, np.shape(pulse_times)[-1])
+    first = t[:, 0]
+    count = np.sum(np.isfinite(t), axis=-1)
+    last = np.array([row[k - 1] for row, k in zip(t, count, strict=True)])
+    spr = np.max(fs * (last - first) * ratio ** -1 / ((count - 1) / pulses_per_rev))
+    return int(POINTS_QUANTUM * np.ceil(spr / POINTS_QUANTUM - 1e-9))
 
 
 @dataclass(frozen=True)
