@@ -33,7 +33,7 @@ from ..errors import InputError
 from ..model.build import Model
 from ..solve.damping import damping_matrix
 from ..solve.kinematics import kinematics
-from ..solve.response import order_response, quasi_static_error
+from ..solve.response import modal_basis, order_response, quasi_static_error
 from .case import Case, SignalSettings
 from .forcing import default_forcing
 from .profile import torque_gain
@@ -116,6 +116,7 @@ class Simulator:
             raise InputError("forcing", "the configuration defines no mesh loads")
         self.damping = damping_matrix(model)
         self._responses: dict = {}
+        self._modal = None
         self._phasor_cache: dict[tuple, tuple] = {}
         self._node_cache: dict[tuple, tuple] = {}
         stages = model.stages
@@ -138,8 +139,10 @@ class Simulator:
         """The exact modal response of one line order along one load path (cached)."""
         key = (load, float(order))
         if key not in self._responses:
+            if self._modal is None:  # one undamped modal basis shared by every order
+                self._modal = modal_basis(self.model, self.damping)
             self._responses[key] = order_response(
-                self.model, self.damping, float(order), load_vector, self.rows
+                self.model, self.damping, float(order), load_vector, self.rows, basis=self._modal
             )
         return self._responses[key]
 
