@@ -518,6 +518,8 @@ def query_cmd(catalog, where, columns, fmt, out):
         "case_id",
         "input_speed_rpm",
         "input_torque_nm",
+        "speed_fluctuation_pct",
+        "torque_fluctuation_pct",
         "n_planets",
         "wear_severity",
         "replicate",

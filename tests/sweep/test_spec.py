@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -713,3 +714,14 @@ def test_a_profile_that_stops_the_shaft_is_a_one_line_case_error():
         with pytest.raises(InputError, match="^case: the speed profile takes the input speed") as e:
             build()
         assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize(
+    "name, n_cases",
+    [("default", 288), ("fluctuation", 216), ("paper", None), ("large", 100_000)],
+)
+def test_the_shipped_sweep_specs_load(name, n_cases):
+    """Every spec in sweeps/ loads; those whose comment states a case count have it."""
+    spec = load_spec(Path(__file__).parents[2] / "sweeps" / f"{name}.toml")
+    if n_cases is not None:
+        assert spec.n_cases == n_cases
