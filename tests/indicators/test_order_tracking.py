@@ -16,6 +16,7 @@ from cbmsynth.indicators.order_tracking import (
     order_spectrum,
     order_tracked_tsa,
     pulse_times,
+    regime_synchronous_average,
 )
 from cbmsynth.indicators.tsa import difference_signal
 
@@ -377,3 +378,46 @@ def test_order_spectrum_is_amplitude_calibrated_with_resolution_one_over_revs():
     np.testing.assert_allclose(amp[1], 2 * amp[0])
     with pytest.raises(InputError):
         order_spectrum(np.ones(16))
+
+
+def test_regime_average_is_the_plain_mean_at_a_steady_regime():
+    rng = np.random.default_rng(4)
+    y = rng.standard_normal((3, 40, 64))
+    speed = np.full(40, 101.0) * (1 + 1e-5 * rng.standard_normal(40))  # below the spread floor
+    out = regime_synchronous_average(y, speed, np.zeros(40))
+    np.testing.assert_array_equal(out, y.mean(axis=-2))
+
+
+def test_regime_average_recovers_the_mean_regime_signal():
+    """Revolutions whose line amplitude is quadratic in the speed deviation u plus rate terms
+    (v, u v, u^2 v): the average is the revolutions' mean amplitude at v = 0, where the plain mean
+    carries the rate terms."""
+    r, p = 90, 128
+    theta = np.arange(p) / p
+    k = np.arange(r)
+    # 2.3 cycles: the rate terms do not average out over the record
+    u = 0.005 * np.sin(2 * np.pi * 2.3 * k / r + 0.3)
+    u -= u.mean()
+    v = 0.005 * 2 * np.pi * 2.3 / r * np.cos(2 * np.pi * 2.3 * k / r + 0.3)
+    amp = 1 + 8 * u + 300 * (u**2 - np.mean(u**2)) + 40 * v + 900 * u * v + 3e4 * u * u * v
+    line = np.cos(2 * np.pi * 19 * theta)
+    y = amp[:, None] * line[None, :]
+    out = regime_synchronous_average(y, 101.0 * (1 + u), 101.0**2 * v)
+    np.testing.assert_allclose(out, line, atol=1e-9)
+    assert np.abs(y.mean(axis=0) - line).max() > 1e-3  # the plain mean carries the regime
+    with pytest.raises(InputError, match="speed"):
+        regime_synchronous_average(y, np.ones(3), np.ones(3))
+
+
+def test_regime_average_keeps_the_noise_gaussian_and_averaged():
+    """White noise through the regression: still reduced about as 1/sqrt(R) (the intercept's
+    weights have sum 1 and norm^2 = 1/R (1 + O(k/R)) for k regressors)."""
+    rng = np.random.default_rng(7)
+    r, p = 100, 256
+    k = np.arange(r)
+    u = 0.005 * np.sin(2 * np.pi * 2 * k / r)
+    v = 0.005 * 2 * np.pi * 2 / r * np.cos(2 * np.pi * 2 * k / r)
+    y = rng.standard_normal((20, r, p))
+    out = regime_synchronous_average(y, 1 + u, v)
+    ratio = out.std() * np.sqrt(r)
+    assert 1.0 <= ratio <= 1.25, ratio

@@ -2,18 +2,20 @@
 any speed and with speed fluctuation (the issue's acceptance numbers)."""
 
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
 
-from cbmsynth.indicators import tsa
+from cbmsynth.indicators import gear, tsa
 from cbmsynth.indicators.case import (
     angle_indicators,
     angle_record,
     fe2_reference_from_angle,
+    record_regime,
 )
 from cbmsynth.indicators.fe2 import amplitude_spectrum, fe2_spectrum
-from cbmsynth.indicators.order_tracking import pulse_times
+from cbmsynth.indicators.order_tracking import pulse_times, regime_synchronous_average
 from cbmsynth.signals.case import Case
 from cbmsynth.signals.monitoring import dataset_indicators, gear_setup, healthy_fe2_reference
 from cbmsynth.signals.simulate import TIME_TOLERANCE, Simulator
@@ -43,6 +45,15 @@ def _tracked(sim, case, clean=True):
 
 def _rms(a):
     return np.sqrt(np.mean(a**2, axis=-1))
+
+
+def _regime_tsa(sim, case, clean=True):
+    """(x, y, setup, regime, tsa): the record order-tracked and averaged at its mean regime."""
+    x, y, setup = _tracked(sim, case, clean)
+    wave, _ = sim.tachometers(case)
+    regime = record_regime(x.shape[-1], FS, setup, pulse_times(wave[0].astype(float), FS),
+                           y.shape[-2])
+    return x, y, setup, regime, regime_synchronous_average(y, *regime)
 
 
 @pytest.mark.parametrize("speeds", [GRID_RPM, RANDOM_RPM], ids=["grid-50rpm", "random"])
@@ -91,47 +102,81 @@ def test_jittered_tsa_is_the_speed_average_of_the_response(sim):
     assert 0.02 <= change[0] <= 0.035 and np.all(change[1:] <= 0.015), change
 
 
-def _fm4_spread(p: int) -> float:
-    """Standard deviation of the sample kurtosis of ``p`` Gaussian values, sqrt(24 / p) (large-p
-    limit; Kendall & Stuart): FM4 of a healthy difference signal that is averaged noise."""
-    return np.sqrt(24.0 / p)
+def test_jittered_regime_average_keeps_the_lines_and_drops_the_seam(sim):
+    """The regime-aware average (revolutions regressed on their speed deviation u, u^2 - <u^2> and
+    the rate terms v, u v, u^2 v, evaluated at v = 0) keeps the mesh orders of the plain mean (the
+    revolutions' mean amplitude, to 1e-3 of the line) and removes the rate-induced seam at the
+    other orders (noise-free difference signal below 0.1 of the plain mean's; measured 0.01-0.1).
+    It is not the constant-speed TSA: the lines' mean amplitude
+    differs from it by the response's curvature in speed, 2.7 % at A at 6,060 rpm (the issue
+    expected 1 %). Evaluating at u = 0 instead (a u^2 regressor) would give the constant-speed TSA
+    to 0.08 %, at the price of 1.7x the TSA's noise (a sine's u^2 is never 0 on average): not
+    worth 4.7 dB of a HUMS's signal-to-noise ratio."""
+    for speed in (4800.0, 5600.0, 6060.0, 6600.0):
+        case = Case.from_dict({"input_speed_rpm": speed, "profile": JITTER})
+        _, y, setup, _, avg = _regime_tsa(sim, case)
+        plain = y.mean(axis=-2)
+        p = plain.shape[-1]
+        mesh = 19 * np.arange(1, 6)
+        mesh = mesh[mesh < p // 2]
+        f_avg, f_plain = np.fft.rfft(avg, axis=-1), np.fft.rfft(plain, axis=-1)
+        scale = np.abs(f_plain[:, mesh]).max(axis=-1, keepdims=True)
+        assert np.all(np.abs(f_avg[:, mesh] - f_plain[:, mesh]) <= 1e-3 * scale), speed
+        d_avg = _rms(tsa.difference_signal(avg, setup.n_teeth))
+        d_plain = _rms(tsa.difference_signal(plain, setup.n_teeth))
+        assert np.all(d_avg <= 0.1 * d_plain), (speed, d_avg, d_plain)
 
 
-def test_healthy_fm4_reads_gaussian_at_every_speed(sim):
-    profile = {}
+@functools.lru_cache(maxsize=8)
+def _gaussian_fm4(p: int, n_draws: int = 20000) -> np.ndarray:
+    """FM4 of ``n_draws`` difference signals of Gaussian white TSAs of ``p`` points (seeded): the
+    healthy spread when the difference signal is averaged noise. The sample kurtosis of a few
+    hundred values is right-skewed (its sd is sqrt(24 / p) only in the limit), so the bounds come
+    from this distribution, not from a normal approximation."""
+    rng = np.random.default_rng(p)
+    noise = rng.standard_normal((n_draws, p))
+    return gear.fm4(tsa.difference_signal(noise, 19))
+
+
+@pytest.mark.parametrize("profile", [{}, JITTER], ids=["constant", "jitter"])
+def test_healthy_fm4_reads_gaussian_at_every_speed(sim, profile):
+    """Healthy records with 0.02 g noise at 57 speeds (4,800-6,600 rpm every 50 rpm and 20 random
+    ones), 3 channels, constant speed and +-0.5 % / 2 Hz jitter: FM4 is the Gaussian value. Every
+    record lies within the range of 20,000 Gaussian draws (a tail of 5e-5 each, 171 records) and
+    the mean of their percentiles is 0.5 within 4 standard errors. With jitter this needs the
+    regime-aware average (plain mean: FM4 up to 4.9, the seam)."""
     speeds = np.concatenate([GRID_RPM, RANDOM_RPM])
-    fm4, sd, expect = [], [], []
+    pct = []
     for k, speed in enumerate(speeds):
         case = Case.from_dict({"input_speed_rpm": float(speed), "profile": profile, "seed": k,
                                "signal": {"noise_g": 0.02}})
-        x, y, setup = _tracked(sim, case, clean=False)
-        fm4.append(angle_indicators(x, y, setup)["fm4"])
-        p = y.shape[-1]  # 512 points per revolution below 6,000 rpm, 256 above
-        sd.append(np.full(3, _fm4_spread(p)))
-        expect.append(np.full(3, 3 - 6 / (p + 1)))
-    fm4, sd, expect = map(np.concatenate, (fm4, sd, expect))
-    z = (fm4 - expect) / sd
-    # each record within 4.5 sd (171 values: a 7e-6 tail each), the mean z within 4 / sqrt(n)
-    assert np.all(np.abs(z) <= 4.5), (fm4[np.argmax(np.abs(z))], z.min(), z.max())
-    assert abs(z.mean()) <= 4 / np.sqrt(z.size), z.mean()
+        x, y, setup, regime, _ = _regime_tsa(sim, case, clean=False)
+        fm4 = angle_indicators(x, y, setup, regime=regime)["fm4"]
+        ref = _gaussian_fm4(y.shape[-1])  # 288-320 points per revolution below 6,000 rpm
+        assert np.all((fm4 >= ref.min()) & (fm4 <= ref.max())), (speed, fm4)
+        pct.append(np.searchsorted(np.sort(ref), fm4) / ref.size)
+    pct = np.concatenate(pct)
+    assert abs(pct.mean() - 0.5) <= 4 * np.sqrt(1 / 12 / pct.size), pct.mean()
 
 
 def test_jittered_tsa_residue_stays_below_the_averaged_noise(sim):
     """Under +-0.5 % / 2 Hz jitter the noise-free healthy TSA keeps a deterministic difference
-    signal: the lines' amplitude drifts with speed, and the uniform average over R revolutions of a
-    drifting line is a ramp across the revolution with a seam at the pulse (its size: the net drift
-    over the averaged span / R). It is the exact TSA of the signal, not a tracking error. At 0.02 g
-    noise it stays below the averaged noise (measured up to 0.82 of it at A, 6,060 rpm), but being
-    impulsive it lifts healthy FM4 to up to 5.8 sd above 3 (the issue's FM4-with-jitter acceptance
-    is not met; a Hann-weighted average over revolutions cuts the residue 4-15x: see the note)."""
-    worst = 0.0
+    signal. With the plain mean it is a seam: a line whose amplitude drifts with speed averages to a
+    ramp across the revolution with a step at the pulse (net drift over the span / R), up to 0.82 of
+    the averaged 0.02 g noise at A and impulsive (healthy FM4 up to 4.9, 6 sd above 3). The
+    regime-aware average removes the rate-induced part: what is left is below 0.03 of the averaged
+    noise at every speed and channel (measured 0.02)."""
+    worst_plain, worst = 0.0, 0.0
     for speed in (4800.0, 5200.0, 5600.0, 5800.0, 6060.0, 6400.0, 6600.0):
         case = Case.from_dict({"input_speed_rpm": speed, "profile": JITTER})
-        _, y, setup = _tracked(sim, case)
-        d = tsa.difference_signal(y.mean(axis=-2), setup.n_teeth)
+        _, y, setup, _, avg = _regime_tsa(sim, case)
         averaged_noise = 0.02 * 9.80665 / np.sqrt(y.shape[-2])
+        d_plain = tsa.difference_signal(y.mean(axis=-2), setup.n_teeth)
+        d = tsa.difference_signal(avg, setup.n_teeth)
+        worst_plain = max(worst_plain, float((_rms(d_plain) / averaged_noise).max()))
         worst = max(worst, float((_rms(d) / averaged_noise).max()))
-    assert worst <= 1.0, worst
+    assert worst <= 0.05, worst
+    assert worst_plain >= 0.6, worst_plain  # what the plain mean leaves
 
 
 def _healthy_fe2(sim, profile, seeds):
@@ -209,7 +254,8 @@ def test_dataset_indicators_track_the_file_tachometer(sim):
     out = dataset_indicators(sim.model, ds)
     assert out["setup"]["order_tracking"].startswith("tachometer tacho_A")
     fm4 = [out["channels"][c]["fm4"] for c in out["channels"]]
-    assert np.all(np.abs(np.array(fm4) - 3) <= 4.5 * _fm4_spread(256)), fm4
+    ref = _gaussian_fm4(256)
+    assert np.all((np.array(fm4) >= ref.min()) & (np.array(fm4) <= ref.max())), fm4
 
 
 @pytest.mark.parametrize(

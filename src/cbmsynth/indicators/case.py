@@ -22,7 +22,12 @@ import numpy as np
 from ..errors import InputError
 from . import gear, statistics, tsa
 from .fe2 import DEFAULT_REL_FLOOR, fe2_spectrum, line_amplitude_spectrum
-from .order_tracking import angle_domain, order_spectrum
+from .order_tracking import (
+    angle_domain,
+    order_spectrum,
+    regime_synchronous_average,
+    revolution_regime,
+)
 
 #: FE2 band half-width about each mesh harmonic, in orders of the monitored shaft: 5 Hz at its
 #: 101 Hz (6,060 rpm), wider than the Hann main lobe (+-1 bin = 1/R order), narrower than the
@@ -226,11 +231,12 @@ def gear_set(x, fs: float, setup: GearSetup, pulse_times=None) -> dict[str, np.n
     return gear_set_tsa(angle_record(x, fs, setup, pulse_times).mean(axis=-2), setup)
 
 
-def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = None
-                     ) -> dict[str, np.ndarray]:
+def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = None,
+                     regime=None) -> dict[str, np.ndarray]:
     """All indicators of :func:`indicator_names` from a time record (..., n_time) and the same
     record at uniform angle ``y`` (..., R, P) (:func:`angle_record`); FE2 entries are NaN without a
-    reference."""
+    reference. ``regime``: the revolutions' (speed, rate) (:func:`record_regime`) for the
+    regime-aware synchronous average, None for the plain mean."""
     x = np.asarray(x, float)
     out = statistics_set(x)
     if reference is not None:
@@ -240,8 +246,17 @@ def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = No
         out.update(
             {k: nan for k in ["fe2_max"] + [f"fe2_h{k}" for k in range(1, setup.n_harmonics + 1)]}
         )
-    out.update(gear_set_tsa(y.mean(axis=-2), setup))
+    avg = y.mean(axis=-2) if regime is None else regime_synchronous_average(y, *regime)
+    out.update(gear_set_tsa(avg, setup))
     return {k: out[k] for k in indicator_names(setup.n_harmonics)}
+
+
+def record_regime(n: int, fs: float, setup: GearSetup, pulse_times, n_revs: int):
+    """The averaged revolutions' speed and rate (:func:`revolution_regime`) of a record of ``n``
+    samples tracked from ``pulse_times`` (None: ideal pulses, a constant regime)."""
+    if pulse_times is None:
+        return None
+    return revolution_regime(pulse_times, fs, n, setup.pulses_per_rev, setup.tach_ratio, n_revs)
 
 
 def case_indicators(
@@ -252,4 +267,5 @@ def case_indicators(
     nominal speed. The record is resampled at uniform angle once, for the TSA and for FE2."""
     p = None if reference is None else reference.points_per_rev
     y = angle_record(x, fs, setup, pulse_times, n_points_per_rev=p)
-    return angle_indicators(x, y, setup, reference)
+    regime = record_regime(np.shape(x)[-1], fs, setup, pulse_times, y.shape[-2])
+    return angle_indicators(x, y, setup, reference, regime)

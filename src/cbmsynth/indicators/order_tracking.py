@@ -611,3 +611,72 @@ def order_spectrum(x_angle):
     if (r * p) % 2 == 0:
         amp[..., -1] /= 2.0
     return np.arange(amp.shape[-1]) / r, amp
+
+
+#: relative spread (std) of the revolutions' speeds below which the synchronous average is the plain
+#: mean: the regime-induced modulation is then negligible, and a regression on tach timing noise
+#: would only add variance
+REGIME_SPREAD_MIN = 2e-4
+
+
+def revolution_regime(pulse_times, fs, n, pulses_per_rev=1, ratio=1, n_revs=None):
+    """Each averaged revolution's mean speed (rev/s) and its rate of change (rev/s^2), from the
+    tachometer's angle model, for the revolutions :func:`angle_domain` resamples.
+
+    Returns
+    -------
+    speed, rate : ndarray, shape (n_revs,)
+    """
+    t = revolution_times(pulse_times, fs, n, pulses_per_rev, ratio, n_revs, points=4)
+    t = t.reshape(-1, 4)
+    speed = 0.75 / (t[:, 3] - t[:, 0])  # over the first three quarters: the last one's end is not
+    mid = 0.5 * (t[:, 3] + t[:, 0])     # in the span for the last revolution
+    rate = np.gradient(speed, mid) if speed.size > 1 else np.zeros_like(speed)
+    return speed, rate
+
+
+def regime_synchronous_average(y, speed, rate):
+    """Synchronous average of revolutions recorded at a varying speed, without the rate-induced seam.
+
+    A line whose amplitude changes with the speed drifts within each revolution; the plain average
+    of such revolutions is a ramp across the revolution with a step at its start (the net drift over
+    the averaged span / R): deterministic content at every order, impulsive, which the difference
+    signal (FM4, M6A, M8A) takes for a fault. As in the generalised synchronous average for
+    cyclo-non-stationary signals (Abboud, Antoni, Sieg-Zieba & Eltabach 2016, who model the
+    synchronous part's order amplitudes as smooth functions of the regime), each order's complex
+    amplitude per revolution is regressed on the revolution's regime,
+    ``Y_r = a + b u_r + c (u_r^2 - <u^2>) + v_r (d + e u_r + f u_r^2)``, ``u`` the relative speed
+    deviation and ``v`` the relative rate per revolution, and the average is ``a``: the revolutions'
+    mean at a steady regime (``v = 0``). The speed terms are centred, so the lines keep the
+    revolutions' mean amplitude (as the plain mean; evaluating at ``u = 0`` as well would give the
+    constant-speed signal, but extrapolating a sine's ``u^2`` to 0 costs 1.7x the noise). The same
+    regression holds at every order and angle, so it is a fixed weighting of the revolutions. Below
+    :data:`REGIME_SPREAD_MIN` of speed spread it is the plain mean (bit-identical).
+
+    Parameters
+    ----------
+    y : ndarray, shape (..., R, P)
+        Angle-domain record (:func:`angle_domain`).
+    speed, rate : ndarray, shape (R,)
+        :func:`revolution_regime` (any consistent units).
+
+    Returns
+    -------
+    ndarray, shape (..., P)
+    """
+    y = np.asarray(y, float)
+    speed, rate = np.asarray(speed, float), np.asarray(rate, float)
+    r = y.shape[-2]
+    if speed.shape != (r,) or rate.shape != (r,):
+        raise InputError("speed", f"needs one value per revolution ({r})", speed.shape)
+    mean = speed.mean()
+    u = speed / mean - 1.0
+    if u.std() < REGIME_SPREAD_MIN or r < 8:
+        return y.mean(axis=-2)
+    v = rate / (mean * mean)  # relative change per revolution
+    u2 = u * u - np.mean(u * u)
+    x = np.column_stack([np.ones(r), u, u2, v, u * v, u * u * v])
+    # the same regression for every order and angle: the intercept is a fixed weighting of the
+    # revolutions, applied in the angle domain directly
+    coef = np.linalg.pinv(x)[0]  # (R,)
+    return np.tensordot(y, coef, axes=([-2], [0]))

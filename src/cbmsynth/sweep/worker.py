@@ -27,6 +27,7 @@ from ..indicators.case import (
     angle_record,
     fe2_reference_from_lines,
     indicator_names,
+    record_regime,
 )
 from ..indicators.order_tracking import pulse_times
 from ..model.build import build_model
@@ -148,7 +149,8 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
                 fe2_ref = fe2_refs[key]
             else:  # its own healthy twin: the same speed history
                 fe2_ref = healthy_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
-            values = angle_indicators(x, y, setup, fe2_ref)
+            regime = record_regime(x.shape[-1], fs, setup, pulses, y.shape[-2])
+            values = angle_indicators(x, y, setup, fe2_ref, regime)
             for name, v in values.items():
                 for c, channel in enumerate(plan.channels):
                     key = f"{name}__{channel}"
