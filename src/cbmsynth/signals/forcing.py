@@ -50,9 +50,9 @@ class Excitation:
 
 
 class ForcingModel(Protocol):
-    """Turns a case into excitations. Contract (the Simulator caches responses per speed): the
-    lines' frequencies and load vectors may depend only on the speed (through ``kin``); their
-    complex amplitudes may depend on anything in the case."""
+    """Turns a case into excitations. Contract (the Simulator caches one modal response per load
+    path and line order): a line's order of the input-shaft angle and its load vector may depend
+    only on the model; its complex amplitude may depend on anything in the case (wear, torque)."""
 
     def excitations(self, model: Model, case: Case, kin: Kinematics) -> list[Excitation]: ...
 
