@@ -629,8 +629,10 @@ def revolution_regime(pulse_times, fs, n, pulses_per_rev=1, ratio=1, n_revs=None
     """
     t = revolution_times(pulse_times, fs, n, pulses_per_rev, ratio, n_revs, points=4)
     t = t.reshape(-1, 4)
-    speed = 0.75 / (t[:, 3] - t[:, 0])  # over the first three quarters: the last one's end is not
-    mid = 0.5 * (t[:, 3] + t[:, 0])     # in the span for the last revolution
+    # over each revolution's first three quarters: the last revolution's end may lie outside the
+    # angle model's span
+    speed = 0.75 / (t[:, 3] - t[:, 0])
+    mid = 0.5 * (t[:, 3] + t[:, 0])
     rate = np.gradient(speed, mid) if speed.size > 1 else np.zeros_like(speed)
     return speed, rate
 
