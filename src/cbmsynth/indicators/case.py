@@ -27,6 +27,7 @@ from .order_tracking import (
     order_spectrum,
     regime_synchronous_average,
     revolution_regime,
+    revolution_times,
 )
 
 #: FE2 band half-width about each mesh harmonic, in orders of the monitored shaft: 5 Hz at its
@@ -73,15 +74,29 @@ def nominal_pulses(n: int, fs: float, shaft_hz: float) -> np.ndarray:
     return np.arange(int(np.floor((n - 1) / fs * shaft_hz)) + 1) / shaft_hz
 
 
+def tracking(n: int, fs: float, setup: GearSetup, pulse_times=None):
+    """(pulse times s, pulses per revolution, monitored revolutions per tach revolution) that a
+    record of ``n`` samples is order-tracked from: the tachometer's, or ideal once-per-revolution
+    pulses of the monitored shaft at its nominal speed when ``pulse_times`` is None."""
+    if pulse_times is None:
+        return nominal_pulses(n, fs, setup.shaft_hz), 1, 1.0
+    return pulse_times, setup.pulses_per_rev, setup.tach_ratio
+
+
+def revolution_grid(n: int, fs: float, setup: GearSetup, pulse_times, n_revs: int,
+                    points: int) -> np.ndarray:
+    """Times (s) of ``points`` uniform angles per averaged revolution (:func:`revolution_times`)
+    of a record tracked as :func:`angle_record` tracks it."""
+    pulses, ppr, ratio = tracking(n, fs, setup, pulse_times)
+    return revolution_times(pulses, fs, n, ppr, ratio, n_revs, points)
+
+
 def angle_record(x, fs: float, setup: GearSetup, pulse_times=None, n_revs=None,
                  n_points_per_rev=None) -> np.ndarray:
     """The record at uniform angle of the monitored shaft, (..., R, P), from the tachometer's
     ``pulse_times`` (s), or ideal pulses at the nominal speed when None."""
     x = np.asarray(x, float)
-    if pulse_times is None:
-        pulses, ppr, ratio = nominal_pulses(x.shape[-1], fs, setup.shaft_hz), 1, 1.0
-    else:
-        pulses, ppr, ratio = pulse_times, setup.pulses_per_rev, setup.tach_ratio
+    pulses, ppr, ratio = tracking(x.shape[-1], fs, setup, pulse_times)
     if n_points_per_rev is None:
         n_points_per_rev = points_per_rev(pulses, fs, ppr, ratio)
     return angle_domain(x, fs, pulses, ppr, ratio, n_points_per_rev, n_revs)
@@ -251,12 +266,17 @@ def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = No
     return {k: out[k] for k in indicator_names(setup.n_harmonics)}
 
 
-def record_regime(n: int, fs: float, setup: GearSetup, pulse_times, n_revs: int):
+def record_regime(n: int, fs: float, setup: GearSetup, pulse_times, n_revs: int, times=None,
+                  points: int = 4):
     """The averaged revolutions' speed and rate (:func:`revolution_regime`) of a record of ``n``
-    samples tracked from ``pulse_times`` (None: ideal pulses, a constant regime)."""
+    samples tracked from ``pulse_times`` (None: ideal pulses, a constant regime: None), read at
+    ``points`` angles per revolution; ``times``: that :func:`revolution_grid`, if the caller has
+    it."""
     if pulse_times is None:
         return None
-    return revolution_regime(pulse_times, fs, n, setup.pulses_per_rev, setup.tach_ratio, n_revs)
+    if times is None:
+        times = revolution_grid(n, fs, setup, pulse_times, n_revs, points)
+    return revolution_regime(times, points)
 
 
 def case_indicators(

@@ -619,20 +619,27 @@ def order_spectrum(x_angle):
 REGIME_SPREAD_MIN = 2e-4
 
 
-def revolution_regime(pulse_times, fs, n, pulses_per_rev=1, ratio=1, n_revs=None):
+def revolution_regime(times, points):
     """Each averaged revolution's mean speed (rev/s) and its rate of change (rev/s^2), from the
-    tachometer's angle model, for the revolutions :func:`angle_domain` resamples.
+    times of ``points`` uniform angles per revolution (:func:`revolution_times`, the tachometer's
+    angle model, the revolutions :func:`angle_domain` resamples).
+
+    Parameters
+    ----------
+    times : ndarray, shape (n_revs * points,)
+    points : int
+        Angles per revolution, >= 2.
 
     Returns
     -------
     speed, rate : ndarray, shape (n_revs,)
     """
-    t = revolution_times(pulse_times, fs, n, pulses_per_rev, ratio, n_revs, points=4)
-    t = t.reshape(-1, 4)
-    # over each revolution's first three quarters: the last revolution's end may lie outside the
+    q = _positive_int(points, "points", minimum=2)
+    t = np.asarray(times, float).reshape(-1, q)
+    # over each revolution's first (q - 1) / q: the last revolution's end may lie outside the
     # angle model's span
-    speed = 0.75 / (t[:, 3] - t[:, 0])
-    mid = 0.5 * (t[:, 3] + t[:, 0])
+    speed = (1 - 1 / q) / (t[:, -1] - t[:, 0])
+    mid = 0.5 * (t[:, -1] + t[:, 0])
     rate = np.gradient(speed, mid) if speed.size > 1 else np.zeros_like(speed)
     return speed, rate
 

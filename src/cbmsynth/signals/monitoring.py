@@ -8,13 +8,15 @@ import xarray as xr
 from ..errors import InputError
 from ..indicators.case import (
     GearSetup,
+    angle_indicators,
     angle_record,
-    case_indicators,
     fe2_reference_from_angle,
+    fe2_reference_from_lines,
     fe2_reference_from_spectrum,
-    nominal_pulses,
+    record_regime,
+    revolution_grid,
 )
-from ..indicators.order_tracking import pulse_times, revolution_times
+from ..indicators.order_tracking import pulse_times
 from ..model.build import Model
 from ..solve.kinematics import kinematics
 from .synthesis import STANDARD_GRAVITY
@@ -73,6 +75,7 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
     tach, pulses = record_tachometer(ds)
     setup = gear_setup(model, float(ds.attrs["input_speed_rpm"]), fs, tachometer=tach)
     x = ds.acceleration.values.astype(float)
+    y = angle_record(x, fs, setup, pulses)
     ref = None
     if reference is not None:
         if reference.sizes["time"] != ds.sizes["time"] or float(reference.attrs["fs_hz"]) != fs:
@@ -90,10 +93,11 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
         ref_setup = gear_setup(model, float(reference.attrs["input_speed_rpm"]), fs,
                                tachometer=ref_tach)
         y_ref = angle_record(reference.acceleration.values.astype(float), fs, ref_setup,
-                             ref_pulses)
-        n_revs = min(y_ref.shape[-2], angle_record(x, fs, setup, pulses).shape[-2])
+                             ref_pulses, n_points_per_rev=y.shape[-1])
+        n_revs = min(y_ref.shape[-2], y.shape[-2])
         ref = fe2_reference_from_angle(y_ref[..., :n_revs, :], setup)
-    values = case_indicators(x, fs, setup, ref, pulses)
+    regime = record_regime(x.shape[-1], fs, setup, pulses, y.shape[-2])
+    values = angle_indicators(x, y, setup, ref, regime)
     channels = [str(c) for c in ds.channel.values]
     return {
         "setup": {
@@ -118,12 +122,24 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
 ENVELOPE_POINTS_PER_REV = 4
 
 
+def steady_fe2_reference(signature, case, setup: GearSetup, n_revs: int, points_per_rev: int):
+    """FE2 reference of a constant case, in closed form from its condition's steady-state
+    signature (orders of the input shaft, frequencies, complex line amplitudes (lines, ch) in
+    m/s^2: ``sweep.worker.reference``), for an angle record of ``n_revs`` revolutions of
+    ``points_per_rev`` points, in the case's units."""
+    orders, _, lines = signature
+    scale = STANDARD_GRAVITY if case.signal.units == "g" else 1.0
+    shaft_order = setup.shaft_hz / (case.input_speed_rpm / 60.0)  # monitored / input speed
+    return fe2_reference_from_lines(orders / shaft_order, lines.T / scale, n_revs,
+                                    points_per_rev, setup)
+
+
 def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
-                          points_per_rev: int):
+                          points_per_rev: int, times=None):
     """FE2 reference of a case with a varying speed or torque: the order spectrum of its noise-free
     healthy twin (same profile and seed, so the same speed history and tachometer), order-tracked
     like the case over ``n_revs`` revolutions, in the case's units. (A constant case's reference
-    comes in closed form from its lines: ``sweep.worker.fe2_reference_of``.) Like every FE2
+    comes in closed form from its lines: :func:`steady_fe2_reference`.) Like every FE2
     reference the catalog computes it is the model's own: an oracle no monitoring system has.
 
     In closed form from the lines' envelopes, without synthesising or resampling the twin: in the
@@ -132,15 +148,13 @@ def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
     ``(2 / M) |sum_m w_m B_l(theta_m) exp(-2 pi i d m / M)|``, one FFT of the windowed envelope
     sampled at ``M = ENVELOPE_POINTS_PER_REV R`` uniform angles (exact while the envelope and the
     offsets stay below ``M / 2`` cycles per record; the other lines and the negative-frequency
-    images, 19 orders and more away, are left out: their Hann leakage is below 1e-9)."""
-    fs = case.signal.fs_hz
+    images, 19 orders and more away, are left out: their Hann leakage is below 1e-9).
+    ``times``: :func:`~cbmsynth.indicators.case.revolution_grid` at ``ENVELOPE_POINTS_PER_REV``
+    per revolution, if the caller has it."""
     healthy = case.model_copy(update={"wear_severity": 0.0})
-    if pulse_times is None:
-        pulses, ppr, ratio = nominal_pulses(case.signal.n_samples, fs, setup.shaft_hz), 1, 1.0
-    else:
-        pulses, ppr, ratio = pulse_times, setup.pulses_per_rev, setup.tach_ratio
-    q = ENVELOPE_POINTS_PER_REV
-    times = revolution_times(pulses, fs, case.signal.n_samples, ppr, ratio, n_revs, q)
+    if times is None:
+        times = revolution_grid(case.signal.n_samples, case.signal.fs_hz, setup, pulse_times,
+                                n_revs, ENVELOPE_POINTS_PER_REV)
     orders, env = sim.line_amplitudes(healthy, times)  # (M, ch, lines), m/s^2
     if case.signal.units == "g":
         env = env / STANDARD_GRAVITY

@@ -25,17 +25,21 @@ from ..errors import CbmsynthError
 from ..indicators.case import (
     angle_indicators,
     angle_record,
-    fe2_reference_from_lines,
     indicator_names,
     record_regime,
+    revolution_grid,
 )
 from ..indicators.order_tracking import pulse_times
 from ..model.build import build_model
 from ..numerics import single_threaded
 from ..signals.case import Case, SignalSettings
-from ..signals.monitoring import gear_setup, healthy_fe2_reference
+from ..signals.monitoring import (
+    ENVELOPE_POINTS_PER_REV,
+    gear_setup,
+    healthy_fe2_reference,
+    steady_fe2_reference,
+)
 from ..signals.simulate import Simulator
-from ..signals.synthesis import STANDARD_GRAVITY
 from .spec import PROFILE_AXES, case_from_values
 
 CASE_PARAMETERS = (
@@ -98,16 +102,6 @@ def reference(sim: Simulator, case: Case):
     return basis.orders, basis.freqs_hz, lines
 
 
-def fe2_reference_of(ref, case: Case, setup, n_revs: int, points_per_rev: int):
-    """The FE2 reference of a :func:`reference` signature for an angle record of ``n_revs``
-    revolutions of ``points_per_rev`` points, in the case's units."""
-    orders, _, lines = ref
-    scale = STANDARD_GRAVITY if case.signal.units == "g" else 1.0
-    shaft_order = setup.shaft_hz / (case.input_speed_rpm / 60.0)  # monitored / input speed
-    return fe2_reference_from_lines(orders / shaft_order, lines.T / scale, n_revs,
-                                    points_per_rev, setup)
-
-
 def simulate_rows(plan: SweepPlan, rows: list[dict]):
     """Signals (n, n_ch, n_t) float32, tachometer waves (n, n_tach, n_t) float32 V, indicator
     columns, per-row status and error, and the reference signatures of the rows' conditions (by
@@ -142,14 +136,20 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
             y = angle_record(x, fs, setup, pulses)
             if cid not in references:
                 references[cid] = reference(sim, case)
+            times = None
             if case.profile.constant_speed and case.profile.constant_torque:
                 key = (cid, *y.shape[-2:])
                 if key not in fe2_refs:
-                    fe2_refs[key] = fe2_reference_of(references[cid], case, setup, *y.shape[-2:])
+                    fe2_refs[key] = steady_fe2_reference(references[cid], case, setup,
+                                                         *y.shape[-2:])
                 fe2_ref = fe2_refs[key]
             else:  # its own healthy twin: the same speed history
-                fe2_ref = healthy_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
-            regime = record_regime(x.shape[-1], fs, setup, pulses, y.shape[-2])
+                # one angle-to-time inversion for the twin's envelopes and the regime
+                times = revolution_grid(x.shape[-1], fs, setup, pulses, y.shape[-2],
+                                        ENVELOPE_POINTS_PER_REV)
+                fe2_ref = healthy_fe2_reference(sim, case, setup, pulses, *y.shape[-2:], times)
+            regime = record_regime(x.shape[-1], fs, setup, pulses, y.shape[-2], times,
+                                   ENVELOPE_POINTS_PER_REV)
             values = angle_indicators(x, y, setup, fe2_ref, regime)
             for name, v in values.items():
                 for c, channel in enumerate(plan.channels):
