@@ -48,7 +48,7 @@ def test_known_answer_threshold_detection_and_auc():
         truth = 1 - stats.norm.cdf(z - d)  # 0.138
         assert det["rate_low"] <= truth <= det["rate_high"], det
         assert r["auc_low"] <= stats.norm.cdf(d / np.sqrt(2)) <= r["auc_high"]
-        # the held-out half of the units sees the false-alarm rate it was set for
+        # the held-out units see the false-alarm rate the thresholds were set for
         assert r["holdout_far_low"] <= far <= r["holdout_far_high"]
     # the interval is honest: with fewer cases the threshold's interval is wider
     small = evaluate(gaussian_table(n_h=12000, d=d, seed=1), far=far).summary
@@ -120,25 +120,49 @@ def test_a_table_without_healthy_cases_is_refused():
         evaluate(frame[~frame["healthy"]])
 
 
-def test_a_threshold_by_group_sees_the_spread_between_gearboxes():
-    """Eight gearboxes whose levels differ (sd 1) far more than their cases do (sd 0.2): the
-    cases of one gearbox are not independent, so the interval of the threshold from the
-    random-effects fit and the cluster bootstrap is wider than the case bootstrap's and holds the
-    true new-gearbox quantile (sd 1.02) far more often: 16 of 20 seeds against 3 of 20. (The
-    percentile bootstrap over eight clusters covers ~80 %, below its nominal 95 %: few clusters
-    under-cover, Cameron, Gelbach & Miller 2008; the case bootstrap ~15 %.)"""
+@pytest.mark.parametrize("n_units, between, within", [(2, 1.0, 0.2), (3, 1.0, 0.2), (8, 1.0, 0.2),
+                                                      (4, 0.3, 1.0), (20, 0.5, 1.0)])
+def test_a_threshold_by_group_covers_a_new_gearbox_at_its_level(n_units, between, within):
+    """Gearboxes whose levels differ (sd ``between``) besides their cases' spread (sd ``within``):
+    cases of one gearbox are not independent, so the threshold's interval must hold the quantile of
+    a new gearbox, ``z sqrt(between^2 + within^2)``, at its nominal 95 %. Over 200 seeds the
+    generalized interval does (0.925 to 0.97 measured; binomial sd 1.5 %), even with two
+    gearboxes; a bootstrap over eight gearboxes covered ~80 %, and the interval treating cases as
+    independent covers 14 of 40 with eight."""
     z = stats.norm.ppf(1 - 1e-3)
-    truth = z * np.hypot(1.0, 0.2)
-    held, naive_held = 0, 0
-    for seed in range(20):
+    truth = z * np.hypot(between, within) - 100
+    held = naive_held = 0
+    for seed in range(200):
         rng = np.random.default_rng(seed)
-        level = rng.standard_normal(8)
-        v = np.repeat(level, 25) + 0.2 * rng.standard_normal(200)
-        units = np.repeat(np.arange(8), 25)
-        th = threshold_at(v, 1e-3, groups=units, seed=seed)
-        plain = threshold_at(v, 1e-3, seed=seed)
-        assert th.method == "gaussian, by group"
-        assert th.high - th.low > 1.5 * (plain.high - plain.low)
+        v = np.repeat(between * rng.standard_normal(n_units), 8) + within * rng.standard_normal(
+            8 * n_units) - 100  # negative: the Gaussian fit, not the lognormal
+        th = threshold_at(v, 1e-3, groups=np.repeat(np.arange(n_units), 8), seed=seed)
+        assert th.method == "gaussian, by group" and th.low < th.value < th.high
         held += th.low <= truth <= th.high
-        naive_held += plain.low <= truth <= plain.high
-    assert held >= 14 and naive_held <= 6, (held, naive_held)
+        if n_units == 8 and seed < 40:
+            plain = threshold_at(v, 1e-3, seed=seed)
+            naive_held += plain.low <= truth <= plain.high
+    assert held >= 0.92 * 200, held
+    if n_units == 8:
+        assert naive_held <= 0.5 * 40, naive_held
+
+
+def test_the_held_out_check_flags_a_gearbox_unlike_the_others():
+    """Four gearboxes, one of which reads 12 (60 within-unit sd, 120 of the spread between the
+    others) above the rest: a unit built or instrumented differently. Scored against thresholds
+    set on the other three (whose intervals are wide: three units say little about a fourth) it
+    alarms beyond even the strict end of their intervals, and the check says so; without it the
+    column is consistent."""
+    rng = np.random.default_rng(5)
+    units = np.repeat(np.arange(4), 50)
+    level = np.repeat([0.0, 0.1, -0.1, 0.0], 50)
+    frame = pd.DataFrame({"healthy": True, "fault_type": "none", "severity_class": "none",
+                          "unit_id": units, "x__A": level + 0.2 * rng.standard_normal(200)})
+    frame = pd.concat([frame, frame.assign(healthy=False, fault_type="crack",
+                                           severity_class="severe", x__A=frame["x__A"] + 5)])
+    ok = evaluate(frame).summary.iloc[0]
+    assert ok["holdout_consistent"] and ok["holdout_n"] == 200, ok
+    odd = frame["unit_id"].eq(3) & frame["healthy"]
+    frame.loc[odd, "x__A"] += 12.0
+    bad = evaluate(frame).summary.iloc[0]
+    assert not bad["holdout_consistent"] and bad["holdout_false_alarms_strict"] >= 40, bad

@@ -16,9 +16,16 @@ Methods (each stated where it is used):
   enough healthy cases for it (``n far >= 10``); otherwise a Gaussian fit of the healthy values (of
   their logarithm when every value is positive: indicators are ratios and powers), with a
   percentile-bootstrap interval (seeded). With a ``group`` (the gearbox unit, by default) the fit
-  is a one-way random-effects normal (between plus within units: what a new gearbox reads) and the
-  bootstrap resamples whole units, since the cases of one gearbox are not independent. The method
-  is recorded per row.
+  is a one-way random-effects normal (between plus within units: what a new gearbox reads), since
+  the cases of one gearbox are not independent; its interval is the generalized confidence
+  interval of that quantile (Krishnamoorthy & Mathew, *Technometrics* 46, 2004: generalized pivotal
+  quantities, seeded), which holds its level with as few as two or three units where a bootstrap
+  over units does not. The method is recorded per row.
+* **Held-out check** by ``group``: the groups are dealt into folds (one per group up to
+  ``HOLDOUT_FOLDS``); each fold's healthy cases are scored against the threshold set without
+  them, and the alarms are pooled. The check is consistent when the pooled false-alarm rates at
+  the two ends of the thresholds' intervals bracket ``far`` within their Clopper-Pearson
+  intervals: it tests the interval the evaluation states, not only its point.
 * **Detection rates** with Clopper-Pearson intervals.
 * **AUC** by the Mann-Whitney statistic (ties counted half), its interval by Hanley & McNeil (1982).
 * **Probability of detection** against fault size (MIL-HDBK-1823A, 2009): hit/miss, a logistic model
@@ -31,7 +38,7 @@ Methods (each stated where it is used):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -44,6 +51,10 @@ from ..errors import InputError
 MIN_EMPIRICAL = 10
 #: bootstrap resamples of a parametric threshold's interval
 BOOTSTRAP = 400
+#: draws of the generalized pivotal quantity of a threshold by group
+PIVOT_DRAWS = 4000
+#: most folds of the held-out check (one per group below it)
+HOLDOUT_FOLDS = 5
 #: distinct fault sizes a POD fit needs (two sizes always separate: no slope to speak of)
 MIN_SIZES = 3
 #: the columns of the case table that are not indicators
@@ -111,7 +122,9 @@ class Evaluation:
         ``n_healthy``, ``n_faulty``, ``threshold`` (with ``threshold_low``, ``threshold_high``),
         ``method``, ``auc`` (with ``auc_low``, ``auc_high``), ``detection``; with a held-out check
         also ``holdout_n``, ``holdout_false_alarms``, ``holdout_far`` (with ``holdout_far_low``,
-        ``holdout_far_high``) and ``holdout_consistent``.
+        ``holdout_far_high``: pooled over the folds at their point thresholds),
+        ``holdout_false_alarms_strict`` and ``holdout_false_alarms_lenient`` (at the ends of the
+        thresholds' intervals) and ``holdout_consistent``.
     detection : pandas.DataFrame
         One row per (column, fault type, severity class or ``all``): ``n``, ``detected``,
         ``rate`` (with ``rate_low``, ``rate_high``) and ``auc`` (``all`` rows only).
@@ -287,16 +300,42 @@ def _tail_quantile(y, groups, z: float) -> float:
     return means.mean() + z * math.sqrt(between + within)
 
 
+def _grouped_quantile_interval(y, groups, z: float, confidence: float,
+                               rng: np.random.Generator) -> tuple[float, float]:
+    """Generalized confidence interval of ``mu + z sqrt(sb^2 + sw^2)`` in the one-way
+    random-effects normal ``y_ij = mu + b_i + e_ij`` (Krishnamoorthy & Mathew, Technometrics 46,
+    2004, unbalanced groups through the harmonic-mean group size of Thomas & Hultquist, 1978).
+
+    The pivots: ``SSE / sw^2 ~ chi2(N - a)`` (within groups) and ``SSM / (sb^2 + sw^2 / n~) ~
+    chi2(a - 1)`` (between the ``a`` group means), the mean of the means ``~ N(mu, (sb^2 + sw^2 /
+    n~) / a)``. With two groups the between pivot has one degree of freedom and the interval is as
+    wide as the evidence about a new gearbox deserves.
+    """
+    keys, inverse, counts = np.unique(groups, return_inverse=True, return_counts=True)
+    a = keys.size
+    means = np.bincount(inverse, y) / counts
+    sse, dfe = float(((y - means[inverse]) ** 2).sum()), y.size - a
+    ssm = float(((means - means.mean()) ** 2).sum())
+    n_tilde = a / np.sum(1.0 / counts)
+    r_within = sse / rng.chisquare(dfe, PIVOT_DRAWS) if dfe > 0 else np.zeros(PIVOT_DRAWS)
+    r_means = ssm / rng.chisquare(a - 1, PIVOT_DRAWS)
+    r_between = np.maximum(r_means - r_within / n_tilde, 0.0)
+    r_mu = means.mean() - rng.standard_normal(PIVOT_DRAWS) * np.sqrt(r_means / a)
+    q = r_mu + z * np.sqrt(r_between + r_within)
+    lo, hi = np.quantile(q, [(1 - confidence) / 2, (1 + confidence) / 2])
+    return float(lo), float(hi)
+
+
 def threshold_at(values, far: float, direction: str = "above", confidence: float = 0.95,
                  seed: int = 0, column: str = "", groups=None) -> Threshold:
     """The threshold of healthy ``values`` at false-alarm rate ``far`` (module docstring).
 
     ``groups`` (same shape): the independent unit each value comes from (a gearbox). The
-    parametric tail is then that of a one-way random-effects normal and its interval a cluster
-    bootstrap (groups resampled whole): cases of one gearbox are not independent evidence about
-    the next one. With few groups the percentile interval under-covers (~80 % for a nominal 95 %
-    with eight groups, ``tests/analysis/test_evaluation.py``), still far better than treating the
-    cases as independent (~15 %).
+    parametric tail is then that of a one-way random-effects normal and its interval the
+    generalized confidence interval of :func:`_grouped_quantile_interval`: cases of one gearbox
+    are not independent evidence about the next one. It covers at about its nominal level from
+    two groups up (92.5 to 97 % for 95 %, ``tests/analysis/test_evaluation.py``), where a
+    bootstrap over eight groups covered ~80 % and one over the cases 35 %.
 
     Parameters
     ----------
@@ -352,17 +391,10 @@ def threshold_at(values, far: float, direction: str = "above", confidence: float
         rng = np.random.default_rng(seed)
         if g is None:
             boot = [_tail_quantile(rng.choice(y, y.size), None, z) for _ in range(BOOTSTRAP)]
+            lo, hi = np.quantile(np.asarray(boot), [(1 - confidence) / 2, (1 + confidence) / 2])
         else:
-            keys = np.unique(g)
-            members = [np.flatnonzero(g == k) for k in keys]
-            boot = []
-            for _ in range(BOOTSTRAP):
-                pick = rng.integers(0, keys.size, keys.size)
-                idx = np.concatenate([members[i] for i in pick])
-                labels = np.repeat(np.arange(keys.size), [members[i].size for i in pick])
-                boot.append(_tail_quantile(y[idx], labels, z))
+            lo, hi = _grouped_quantile_interval(y, g, z, confidence, rng)
         value = _tail_quantile(y, g, z)
-        lo, hi = np.quantile(np.asarray(boot), [(1 - confidence) / 2, (1 + confidence) / 2])
         method = ("lognormal" if positive else "gaussian") + ("" if g is None else ", by group")
     if sign < 0:
         value, lo, hi = -value, -hi, -lo
@@ -538,14 +570,46 @@ def _check_inputs(frame: pd.DataFrame, far: float, group: str | None, columns) -
     return columns
 
 
-def _holdout(frame: pd.DataFrame, group: str, seed: int) -> np.ndarray:
-    """A boolean mask of the held-out half of the groups (by a seeded hash of the group value)."""
+def _holdout_folds(frame: pd.DataFrame, group: str, seed: int) -> np.ndarray:
+    """The held-out fold of every case: its group's place in a seeded hash order, dealt into
+    ``min(groups, HOLDOUT_FOLDS)`` folds (one group per fold when there are few)."""
     import hashlib
 
-    def half(v):
-        return hashlib.sha256(f"{seed}:{v}".encode()).digest()[0] & 1
+    keys = pd.unique(frame[group].astype(str))
+    order = sorted(keys, key=lambda v: hashlib.sha256(f"{seed}:{v}".encode()).digest())
+    folds = max(min(len(keys), HOLDOUT_FOLDS), 1)
+    fold_of = {k: i % folds for i, k in enumerate(order)}
+    return frame[group].astype(str).map(fold_of).to_numpy(int)
 
-    return frame[group].astype(str).map(half).to_numpy().astype(bool)
+
+def _holdout_check(frame: pd.DataFrame, v: np.ndarray, healthy: np.ndarray, folds: np.ndarray,
+                   group: str, far: float, direction: str, confidence: float, seed: int,
+                   col: str) -> dict:
+    """The held-out check of one column (module docstring): each fold's healthy cases against
+    the threshold set on the others; alarms pooled at the thresholds and at their intervals'
+    ends."""
+    n = alarms = at_strict = at_lenient = 0
+    for k in np.unique(folds[healthy]):
+        cal = healthy & (folds != k) & np.isfinite(v)
+        test = healthy & (folds == k) & np.isfinite(v)
+        if cal.sum() < 3 or not test.any():
+            continue
+        th = threshold_at(v[cal], far, direction, confidence, seed, col,
+                          frame[group].to_numpy()[cal])
+        strict, lenient = (th.high, th.low) if direction == "above" else (th.low, th.high)
+        n += int(test.sum())
+        alarms += int(th.alarms(v[test]).sum())
+        at_strict += int(replace(th, value=strict).alarms(v[test]).sum())
+        at_lenient += int(replace(th, value=lenient).alarms(v[test]).sum())
+    if not n:
+        return {}
+    lo, hi = clopper_pearson(alarms, n, confidence)
+    consistent = (clopper_pearson(at_strict, n, confidence)[0] <= far
+                  <= clopper_pearson(at_lenient, n, confidence)[1])
+    return {"holdout_n": n, "holdout_false_alarms": alarms, "holdout_far": alarms / n,
+            "holdout_far_low": float(lo), "holdout_far_high": float(hi),
+            "holdout_false_alarms_strict": at_strict, "holdout_false_alarms_lenient": at_lenient,
+            "holdout_consistent": bool(consistent)}
 
 
 def evaluate(frame: pd.DataFrame, far: float = 1e-3, group: str | None = "unit_id",
@@ -560,8 +624,9 @@ def evaluate(frame: pd.DataFrame, far: float = 1e-3, group: str | None = "unit_i
         False-alarm rate of the thresholds, in (0, 1).
     group : str, optional
         Column whose values are independent units of evidence (default ``unit_id``: gearboxes).
-        The healthy cases of half of its values (seeded hash) set a second threshold whose
-        false-alarm rate is measured on the other half: the held-out check. None: no check.
+        Its values are dealt into folds (seeded hash); the healthy cases of each fold are
+        scored against a threshold set without them: the held-out check (module docstring).
+        None: no check.
     columns : list of str, optional
         Indicator columns (default: every ``<indicator>__<channel>`` column).
     confidence : float
@@ -583,11 +648,9 @@ def evaluate(frame: pd.DataFrame, far: float = 1e-3, group: str | None = "unit_i
     healthy = frame["healthy"].astype(bool).to_numpy()
     kind = primary_fault(frame["fault_type"])
     sev = frame["severity_class"].astype(str).to_numpy() if "severity_class" in frame else None
-    held = None
+    folds = None
     if group is not None and frame.loc[healthy, group].nunique() >= 2:
-        held = _holdout(frame, group, seed)
-        if held[healthy].all() or not held[healthy].any():
-            held = None
+        folds = _holdout_folds(frame, group, seed)
     rows, det, pods, roc = [], [], [], {}
     types = [t for t in pd.unique(kind) if t != "none"]
     for col in columns:
@@ -607,18 +670,9 @@ def evaluate(frame: pd.DataFrame, far: float = 1e-3, group: str | None = "unit_i
                "threshold": th.value, "threshold_low": th.low, "threshold_high": th.high,
                "method": th.method, "auc": a, "auc_low": a_lo, "auc_high": a_hi,
                "detection": float(th.alarms(f_ok).mean()) if f_ok.size else np.nan}
-        if held is not None:
-            cal = healthy & ~held & np.isfinite(v)
-            test = healthy & held & np.isfinite(v)
-            if cal.sum() >= 3 and test.any():
-                th_cal = threshold_at(v[cal], far, direction, confidence, seed, col,
-                                      frame[group].to_numpy()[cal])
-                alarms = int(th_cal.alarms(v[test]).sum())
-                lo, hi = clopper_pearson(alarms, int(test.sum()), confidence)
-                row.update(holdout_n=int(test.sum()), holdout_false_alarms=alarms,
-                           holdout_far=alarms / test.sum(), holdout_far_low=float(lo),
-                           holdout_far_high=float(hi),
-                           holdout_consistent=bool(lo <= far <= hi))
+        if folds is not None:
+            row.update(_holdout_check(frame, v, healthy, folds, group, far, direction,
+                                      confidence, seed, col))
         rows.append(row)
         for t in types:
             sel_t = (kind == t) & np.isfinite(v)
