@@ -1085,8 +1085,8 @@ def info_cmd(catalog, as_json):
 @click.option("--far", type=FINITE, default=1e-3, show_default=True,
               help="false-alarm rate of the thresholds, in (0, 1)")
 @click.option("--group", default="unit_id", show_default=True,
-              help="column of independent units (held-out check by half of its values); "
-              "'none' for no check")
+              help="column of independent units (held-out check: each value's healthy cases "
+              "against thresholds set without it, up to five folds); 'none' for no check")
 @click.option("--indicator", "indicators", multiple=True, metavar="NAME[__CHANNEL]",
               help="indicators to evaluate (default: all); repeat for several")
 @click.option("--where", default=None, help='filter the cases first, e.g. "n_planets == 4"')
