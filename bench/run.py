@@ -10,6 +10,7 @@ table and writes ``bench/results.json``. The suite measures whatever ``src/`` ho
     naive                  per-case rebuild of model + simulator (ratio to generate)
     sweep / io_floor       run_sweep on a 2-worker LocalCluster vs writing the same bytes
     scaling                1 worker vs 2
+    scheduler              the sweep on a cluster started apart (--scheduler) vs the embedded one
     memory                 peak RSS of client and workers for 2,000 and 20,000 cases
 """
 
@@ -37,6 +38,7 @@ TARGETS = {
     "scaling": 1.7,
     "memory": 1.2,
     "dask_overhead": 0.05,
+    "scheduler": 1.2,
 }
 
 PARTS = ("modal", "simulate", "generate", "parallel", "profile", "sweep", "memory")
@@ -246,6 +248,16 @@ def table(res: dict) -> list[tuple]:
                     ok(sc["speedup_task_span"] >= TARGETS["scaling"]),
                 )
             )
+    if "scheduler" in res:
+        sc = res["scheduler"]
+        rows.append((f"sweep on a --scheduler cluster (2 workers, {sc['n_cases']} cases)",
+                     f"{sc['cases_per_s']:.1f} cases/s",
+                     f"embedded {sc['cases_per_s_embedded']:.1f}", f"x{sc['ratio']:.2f} slower",
+                     f"<= {TARGETS['scheduler']:g}", ok(sc["ratio"] <= TARGETS["scheduler"])))
+        if "ratio_task_span" in sc:
+            rows.append(("--scheduler vs embedded, task span only", "-", "-",
+                         f"x{sc['ratio_task_span']:.2f} slower", f"<= {TARGETS['scheduler']:g}",
+                         ok(sc["ratio_task_span"] <= TARGETS["scheduler"])))
     if "memory" in res:
         m = res["memory"]
         (n1, p1), (n2, p2) = list(m["peak_mib"].items())[:2]
@@ -273,6 +285,7 @@ def failed_cases(res: dict) -> list[str]:
         if name in res and res[name]["n_ok"] < res[name]["n_cases"]:
             out.append(f"{name}: {res[name]['n_cases'] - res[name]['n_ok']} failed")
     runs = [("sweep", r) for r in res.get("sweep", {}).get("runs", [])]
+    runs += [("scheduler", r) for r in res.get("scheduler", {}).get("runs", [])]
     runs += [
         ("scaling", r)
         for k in ("runs_1_worker", "runs_2_workers")
@@ -357,7 +370,7 @@ def main(argv=None) -> None:
             rounds=2 if q else 3, replicates=4 if q else 16))
     if "profile" in parts:
         res["profile"] = step("profile", micro.profile_generate)
-    if "sweep" in parts:  # sweep, io_floor and scaling (1 vs 2 workers), round by round
+    if "sweep" in parts:  # sweep, io_floor, scheduler and scaling (1 vs 2 workers), round by round
         res.update(step("sweep", lambda: sweeps.bench_sweep(
             replicates=2 if q else 50, duration_s=args.sweep_duration,
             rounds=1 if q else 3)) or {})

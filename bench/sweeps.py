@@ -1,13 +1,17 @@
 """End-to-end benchmarks on the local Dask cluster: ``sweep`` (with its Dask overhead), ``io_floor``
-(the same bytes written the same way with no physics) and ``scaling`` (1 worker against 2)."""
+(the same bytes written the same way with no physics), ``scaling`` (1 worker against 2) and
+``scheduler`` (the same sweep on a cluster started apart, as ``--scheduler`` users run it)."""
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import multiprocessing as mp
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -45,11 +49,65 @@ def sweep_spec(replicates: int, duration_s: float, name: str = "bench-sweep") ->
     )
 
 
-def measured_sweep(spec_path: Path, catalog: Path, workers: int) -> dict:
-    """run_sweep as a user calls it, plus what the scheduler saw of its tasks."""
+@contextlib.contextmanager
+def loopback_cluster(folder: Path, workers: int):
+    """A scheduler and ``workers`` single-threaded workers on 127.0.0.1, started as a user starts
+    them (``dask scheduler``, ``dask worker``: nannies and their environment); the scheduler
+    records task intervals (``dask_probe``). Yields the scheduler file once every worker is up."""
+    from dask.distributed import Client
+
+    file = folder / "scheduler.json"
+    dask_cli = Path(sys.executable).with_name("dask")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH", "")])}
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    procs = [subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                               "--no-dashboard", "--scheduler-file", str(file),
+                               "--preload", "dask_probe"], **quiet)]
+    try:
+        t0 = time.perf_counter()
+        while not file.exists():
+            if time.perf_counter() - t0 > 60 or procs[0].poll() is not None:
+                raise RuntimeError("the loopback scheduler did not start")
+            time.sleep(0.1)
+        procs.append(subprocess.Popen([dask_cli, "worker", "--scheduler-file", str(file),
+                                       "--nworkers", str(workers), "--nthreads", "1",
+                                       "--no-dashboard"], **quiet))
+        with Client(scheduler_file=str(file)) as client:
+            client.wait_for_workers(workers, timeout=120)
+        yield file
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=60)
+        file.unlink(missing_ok=True)
+
+
+def _scheduler_records(file: Path, clear: bool = False) -> list:
+    from dask.distributed import Client
+
+    def records(dask_scheduler=None, clear=clear):
+        import dask_probe as probe
+        out = list(probe.RECORDS)
+        if clear:
+            probe.RECORDS.clear()
+        return out
+
+    with Client(scheduler_file=str(file)) as client:
+        return client.run_on_scheduler(records)
+
+
+def measured_sweep(spec_path: Path, catalog: Path, workers: int,
+                   scheduler: Path | None = None) -> dict:
+    """run_sweep as a user calls it (on its own cluster, or on ``scheduler``'s), plus what the
+    scheduler saw of its tasks."""
     dask_probe.RECORDS.clear()
+    if scheduler is not None:
+        _scheduler_records(scheduler, clear=True)
     t0 = time.perf_counter()
-    report = run_sweep(str(spec_path), catalog=str(catalog), workers=workers, progress=False)
+    report = run_sweep(str(spec_path), catalog=str(catalog), workers=workers, progress=False,
+                       scheduler=None if scheduler is None else str(scheduler))
     wall = time.perf_counter() - t0
     n = report.n_ok + report.n_failed
     out = {
@@ -63,7 +121,7 @@ def measured_sweep(spec_path: Path, catalog: Path, workers: int) -> dict:
         "call_seconds": wall,
         "call_cases_per_s": n / wall,
     }
-    recs = list(dask_probe.RECORDS)
+    recs = list(dask_probe.RECORDS) if scheduler is None else _scheduler_records(scheduler)
     if recs:
         starts = np.array([r[2] for r in recs])
         stops = np.array([r[3] for r in recs])
@@ -226,11 +284,12 @@ def task_breakdown(spec_data_: dict, catalog: Path, n_batches: int = 4) -> dict:
 # ------------------------------------------------------------------------------- driver
 def bench_sweep(replicates: int, duration_s: float, rounds: int,
                 budget_s: float = 330.0) -> dict:
-    """Rounds of, side by side: the sweep on a 2-worker local cluster, its io floor, and the same
-    sweep on 1 worker (scaling). Stops early (after >= 2 rounds) if the next round would overrun
-    ``budget_s``."""
+    """Rounds of, side by side: the sweep on a 2-worker local cluster, its io floor, the same
+    sweep on a 2-worker cluster started apart (``--scheduler``; a fresh one each round, started
+    outside the clock) and on 1 worker (scaling). Stops early (after >= 2 rounds) if the next
+    round would overrun ``budget_s``."""
     enable_task_recorder()
-    two, one, floors, breakdown = [], [], [], None
+    two, one, apart, floors, breakdown = [], [], [], [], None
     t_begin = time.perf_counter()
     data = sweep_spec(replicates, duration_s)
     with tempfile.TemporaryDirectory(prefix="cbmsynth-bench-") as tmp:
@@ -244,6 +303,9 @@ def bench_sweep(replicates: int, duration_s: float, rounds: int,
             shutil.rmtree(tmp / f"floor-{r}")
             if breakdown is None:
                 breakdown = task_breakdown(data, cat)
+            shutil.rmtree(cat)
+            with loopback_cluster(tmp, 2) as scheduler:
+                apart.append(measured_sweep(spec, cat, 2, scheduler))
             shutil.rmtree(cat)
             one.append(measured_sweep(spec, cat, 1))
             shutil.rmtree(cat)
@@ -294,4 +356,13 @@ def bench_sweep(replicates: int, duration_s: float, rounds: int,
                                                          for r in one]),
             "startup_teardown_seconds_2_workers": med["startup_teardown_seconds"]})
     out["scaling"] = scaling
+    rate_apart = median([r["cases_per_s"] for r in apart])
+    out["scheduler"] = {
+        "cases_per_s": rate_apart, "cases_per_s_embedded": sweep["cases_per_s"],
+        "ratio": sweep["cases_per_s"] / rate_apart, "n_cases": sweep["n_cases"], "runs": apart,
+        "note": "embedded / apart, run_sweep's clock (the embedded one includes its cluster's "
+                "start and stop; the apart cluster is started before it, as a user's is)"}
+    if has_tasks and all("cases_per_s_task_span" in r for r in apart):
+        out["scheduler"]["ratio_task_span"] = sweep["cases_per_s_task_span"] / median(
+            [r["cases_per_s_task_span"] for r in apart])
     return out

@@ -1,13 +1,21 @@
 """Shared numerics: single-threaded BLAS for reproducibility (BLAS / LAPACK results depend, in the
 last bits, on their thread count, so everything that writes a catalog runs single-threaded and
-parallelises over worker processes), and cubic interpolation on uniform grids."""
+parallelises over worker processes), the allocator setting of a worker process, and cubic
+interpolation on uniform grids."""
 
 from __future__ import annotations
 
 import contextlib
+import sys
 from functools import lru_cache
 
 import numpy as np
+
+#: glibc ``mallopt`` parameters (malloc.h)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+#: arrays below this come from the heap, not from a fresh mmap: glibc's own ceiling for its
+#: adaptive threshold on 64-bit (``DEFAULT_MMAP_THRESHOLD_MAX``)
+HEAP_ARRAY_BYTES = 32 << 20
 
 
 @lru_cache(maxsize=1)
@@ -29,6 +37,36 @@ def single_threaded():
     """
     with _controller().limit(limits=1):
         yield
+
+
+@lru_cache(maxsize=1)
+def keep_large_arrays_on_the_heap() -> bool:
+    """Serve arrays up to :data:`HEAP_ARRAY_BYTES` from the heap and keep up to twice that free
+    at its top (glibc only; once per process, for the sweep's worker processes).
+
+    A case allocates dozens of 0.1-2 MB temporaries. With glibc's defaults each one starts as an
+    mmap (page faults on first touch, munmap on free) until its adaptive threshold catches up;
+    a Dask nanny's ``MALLOC_TRIM_THRESHOLD_=65536`` freezes that threshold at 128 KiB for good,
+    which made every Dask worker, ours or a user's ``dask worker``, 2.2x slower than a plain
+    process (``make bench``, generate_parallel). Fixed at the adaptive ceiling, a worker runs as
+    fast in any environment as a plain process. The cost: up to 64 MiB of freed memory a worker
+    keeps rather than returns to the system. Allocation does not change any computed value.
+
+    Returns
+    -------
+    bool
+        Whether the setting took (False off glibc).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        mallopt = ctypes.CDLL("libc.so.6").mallopt
+    except (OSError, AttributeError):  # musl or another C library: keep its defaults
+        return False
+    return bool(mallopt(_M_MMAP_THRESHOLD, HEAP_ARRAY_BYTES)
+                and mallopt(_M_TRIM_THRESHOLD, 2 * HEAP_ARRAY_BYTES))
 
 
 def lagrange4_weights(frac) -> np.ndarray:

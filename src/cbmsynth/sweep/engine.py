@@ -571,26 +571,18 @@ def _client(workers: int | None, scheduler: str | None):
         return Client(scheduler_file=scheduler), None
     import os
 
-    import dask
-
     n = workers or max(1, os.cpu_count() or 1)
-    # Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also freezes glibc's mmap
-    # threshold: every array over 128 KiB then costs an mmap, page faults and munmap. A case
-    # allocates dozens of ~1 MB temporaries, so that environment made workers 1.7x slower than
-    # a plain process (bench/results.json, generate_parallel). The local cluster keeps glibc's
-    # adaptive defaults; the single-threaded BLAS settings stay.
-    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
-    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            # a free port on this host only: a fixed one (Dask's 8787) is taken by any other
-            # cluster or sweep running, and Dask then warns on every sweep; the link is printed
-            dashboard_address="127.0.0.1:0",
-            silence_logs=40,
-        )
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536; the workers undo what it
+    # costs them themselves (numerics.keep_large_arrays_on_the_heap), on this cluster or any other
+    cluster = LocalCluster(
+        n_workers=n,
+        threads_per_worker=1,
+        processes=True,
+        # a free port on this host only: a fixed one (Dask's 8787) is taken by any other
+        # cluster or sweep running, and Dask then warns on every sweep; the link is printed
+        dashboard_address="127.0.0.1:0",
+        silence_logs=40,
+    )
     return Client(cluster), cluster
 
 

@@ -38,7 +38,7 @@ from ..indicators.indicator_set import (
 )
 from ..indicators.order_tracking import pulse_times
 from ..model.build import build_model
-from ..numerics import single_threaded
+from ..numerics import keep_large_arrays_on_the_heap, single_threaded
 from ..signals.case import Case, SignalSettings
 from ..signals.monitoring import (
     ENVELOPE_POINTS_PER_REV,
@@ -222,6 +222,7 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
     references : dict
         ``condition_id`` -> its reference signature (:func:`reference`).
     """
+    keep_large_arrays_on_the_heap()  # this process is a worker: tune its allocator, once
     settings = SignalSettings(**plan.signal)
     n_t = settings.n_samples
     data = np.full((len(rows), len(plan.channels), n_t), np.nan, np.float32)
