@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from numbers import Real
 
 import numpy as np
@@ -912,6 +913,16 @@ def active_profile_length(pinion: SpurGear, gear: SpurGear, on: str) -> float:
     return abs(float(arc[1] - arc[0]))
 
 
+@lru_cache(maxsize=64)
+def _profile_ends(pinion: SpurGear, gear: SpurGear, on: str) -> tuple[np.ndarray, float]:
+    """The roll distances of ``on``'s contact at engagement and release (m) and its active
+    profile length (m): per pair, not per spall (a sweep checks thousands of spalls)."""
+    ends = contact_angles(pinion, gear, np.array([0.0, 1.0]))
+    roll = ends.roll_pinion if on == "pinion" else ends.roll_gear
+    roll.setflags(write=False)
+    return roll, active_profile_length(pinion, gear, on)
+
+
 def _spall_mask(pinion, gear, on, size, x):
     """Boolean mask of positions whose contact point lies on the spall of the faulty tooth.
 
@@ -921,9 +932,7 @@ def _spall_mask(pinion, gear, on, size, x):
     """
     member = pinion if on == "pinion" else gear
     length = check("size.length", size["length"], PositiveFloat)
-    ends = contact_angles(pinion, gear, np.array([0.0, 1.0]))
-    roll_ends = ends.roll_pinion if on == "pinion" else ends.roll_gear
-    active = active_profile_length(pinion, gear, on)
+    roll_ends, active = _profile_ends(pinion, gear, on)
     if length > active * (1 + 1e-12):
         raise InputError("size.length", f"spall longer than the active profile "
                          f"({active:.4g} m)", size["length"])
@@ -938,6 +947,58 @@ def _spall_mask(pinion, gear, on, size, x):
     ang = contact_angles(pinion, gear, x)
     arc = _profile_arc(member, ang.roll_pinion if on == "pinion" else ang.roll_gear)
     return (arc >= lo) & (arc <= hi)
+
+
+def check_fault_size(pinion: SpurGear, gear: SpurGear, fault: str, on: str, size: dict) -> None:
+    """Refuse a fault the stiffness model cannot carry, without its integrals (microseconds, where
+    :func:`stiffness_loss` takes milliseconds): the checks :func:`pair_stiffness` makes.
+
+    Parameters
+    ----------
+    pinion, gear : SpurGear
+        The pair.
+    fault : {"crack", "spall", "chip"}
+        The local fault.
+    on : {"pinion", "gear"}
+        The member carrying the faulty tooth.
+    size : dict
+        The fault's size keys (:func:`stiffness_loss`).
+
+    Raises
+    ------
+    InputError
+        As :func:`stiffness_loss` would for the same fault.
+    """
+    _fault_geometry(pinion, gear, fault, on, size, np.array([0.5]))
+
+
+def _fault_geometry(pinion, gear, fault, on, size, x):
+    """The checked fault as :func:`pair_stiffness` uses it: crack depth (m) and angle (rad), and
+    the contact width at each position ``x`` (m)."""
+    L = min(pinion.face_width, gear.face_width)
+    w_eff = np.full(x.shape, L)
+    depth, angle = 0.0, DEFAULT_CRACK_ANGLE
+    if fault is not None:
+        _check_fault(fault, on, size)
+        member = pinion if on == "pinion" else gear
+        if fault == "crack":
+            depth = check("size.depth", size["depth"], NonNegativeFloat)
+            angle = _crack_angle(size.get("angle", DEFAULT_CRACK_ANGLE))
+            if depth > max_crack_depth(member, angle) * (1 + 1e-12):
+                raise InputError("size.depth", f"crack deeper than the model allows (max "
+                                 f"{max_crack_depth(member, angle):.4g} m)", size["depth"])
+        elif fault == "spall":
+            w = check("size.width", size["width"], PositiveFloat)
+            if w > L * (1 + 1e-12):
+                raise InputError("size.width", f"spall wider than the face ({L:.4g} m)", w)
+            w_eff = np.where(_spall_mask(pinion, gear, on, size, x), max(L - w, 0.0), L)
+        else:
+            f = size["fraction"]
+            if (isinstance(f, bool) or not isinstance(f, Real) or not np.isfinite(f)
+                    or not 0.0 < float(f) <= 1.0):
+                raise InputError("size.fraction", "chip fraction must lie in (0, 1]", f)
+            w_eff = np.full(x.shape, (1.0 - float(f)) * L)
+    return depth, angle, w_eff
 
 
 def pair_stiffness(pinion: SpurGear, gear: SpurGear, positions, fault=None, on=None,
@@ -989,28 +1050,7 @@ def pair_stiffness(pinion: SpurGear, gear: SpurGear, positions, fault=None, on=N
     x = _positions(positions)
     ang = contact_angles(pinion, gear, x)
     L = min(pinion.face_width, gear.face_width)
-    w_eff = np.full(x.shape, L)
-    depth, angle = 0.0, DEFAULT_CRACK_ANGLE
-    if fault is not None:
-        _check_fault(fault, on, size)
-        member = pinion if on == "pinion" else gear
-        if fault == "crack":
-            depth = check("size.depth", size["depth"], NonNegativeFloat)
-            angle = _crack_angle(size.get("angle", DEFAULT_CRACK_ANGLE))
-            if depth > max_crack_depth(member, angle) * (1 + 1e-12):
-                raise InputError("size.depth", f"crack deeper than the model allows (max "
-                                 f"{max_crack_depth(member, angle):.4g} m)", size["depth"])
-        elif fault == "spall":
-            w = check("size.width", size["width"], PositiveFloat)
-            if w > L * (1 + 1e-12):
-                raise InputError("size.width", f"spall wider than the face ({L:.4g} m)", w)
-            w_eff = np.where(_spall_mask(pinion, gear, on, size, x), max(L - w, 0.0), L)
-        else:
-            f = size["fraction"]
-            if (isinstance(f, bool) or not isinstance(f, Real) or not np.isfinite(f)
-                    or not 0.0 < float(f) <= 1.0):
-                raise InputError("size.fraction", "chip fraction must lie in (0, 1]", f)
-            w_eff = np.full(x.shape, (1.0 - float(f)) * L)
+    depth, angle, w_eff = _fault_geometry(pinion, gear, fault, on, size, x)
     contact = w_eff > 0.0
     safe_w = np.where(contact, w_eff, L)  # evaluate with any width where there is no contact
 

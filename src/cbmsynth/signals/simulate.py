@@ -286,7 +286,22 @@ class Simulator:
             raise InputError(
                 "n_planets", f"the model was built with {self.n_planets} planets", case.n_planets
             )
-        for i, fault in enumerate(case.faults):
+        self.check_faults(case.faults)
+
+    def check_faults(self, faults) -> None:
+        """Refuse faults this model's gears or bearings cannot carry (:meth:`check`).
+
+        Parameters
+        ----------
+        faults : tuple of Fault
+            The faults (:func:`~cbmsynth.signals.faults.parse_faults`).
+
+        Raises
+        ------
+        InputError
+            Naming the fault (``faults.<i>``), as :meth:`check`.
+        """
+        for i, fault in enumerate(faults):
             if fault.is_planetary:
                 if not self.planetary:
                     raise InputError(f"faults.{i}", "a planetary tooth fault needs the planetary "

@@ -181,7 +181,11 @@ def check_fault(model: Model, fault: Fault, field: str = "faults") -> None:
     if fault.tooth >= teeth:
         raise InputError(f"{field}.tooth", f"the {fault.component} has teeth 0..{teeth - 1}",
                          fault.tooth)
-    stiffness_loss(model, fault, np.array([0.5]), field)
+    pinion, gear = spur_pair(model, mesh)
+    try:  # the size checks without the PEM integrals: a sweep's client checks every fault
+        ts.check_fault_size(pinion, gear, fault.type, fault.component, _size(fault))
+    except InputError as err:
+        raise InputError(f"{field}.{fault.type}", err.message, err.value) from None
 
 
 def stiffness_loss(model: Model, fault: Fault, positions, field: str = "faults") -> np.ndarray:
@@ -222,18 +226,21 @@ def stiffness_loss(model: Model, fault: Fault, positions, field: str = "faults")
 LOSS_NODES = 129
 
 
+def _size(fault: Fault) -> dict:
+    """The fault's size keys of :func:`cbmsynth.model.tooth_stiffness.stiffness_loss`, SI."""
+    if fault.type == "crack":
+        return {"depth": fault.size * 1e-3}
+    if fault.type == "spall":
+        return {"length": fault.size * 1e-3, "width": fault.spall_width * 1e-3}
+    return {"fraction": fault.size}
+
+
 @lru_cache(maxsize=256)
 def _loss(pinion, gear, fault: Fault) -> np.ndarray:
     """The stiffness loss of one fault at ``LOSS_NODES`` uniform roll positions (cached: the PEM
     integrals cost milliseconds, and a sweep asks for the same fault at every condition)."""
-    if fault.type == "crack":
-        size = {"depth": fault.size * 1e-3}
-    elif fault.type == "spall":
-        size = {"length": fault.size * 1e-3, "width": fault.spall_width * 1e-3}
-    else:
-        size = {"fraction": fault.size}
     x = np.linspace(0.0, 1.0, LOSS_NODES)
-    out = ts.stiffness_loss(pinion, gear, fault.type, fault.component, size, x)
+    out = ts.stiffness_loss(pinion, gear, fault.type, fault.component, _size(fault), x)
     out.setflags(write=False)
     return out
 

@@ -56,7 +56,7 @@ from ..errors import CbmsynthError, InputError
 from ..model.build import build_model
 from ..numerics import single_threaded
 from ..signals.case import CF_UNITS, Case
-from ..signals.faults import NO_FAULT, SIZE_UNITS, parse_faults
+from ..signals.faults import NO_FAULT, SIZE_UNITS, canonical_faults, parse_faults
 from ..signals.sensors import select_channels
 from ..signals.severity import fault_labels
 from ..signals.simulate import Simulator
@@ -150,6 +150,9 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
     more pulses than fs resolves at the highest speed, would fail every case)."""
     channels, n_lines = None, 0
     limit = min((f.max_wear_severity for f in config.forcing), default=np.inf)
+    # each distinct fault set once (a random design draws a new size for nearly every case)
+    fault_sets = ({text: canonical_faults(parse_faults(text)) for text in cases["faults"].unique()}
+                  if "faults" in cases else {})
     for planets in sorted(cases["n_planets"].unique()):
         model = build_model(config, n_planets=int(planets) if config.planetary else None)
         sim = Simulator(model, spec.signal.channels)
@@ -169,13 +172,12 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
                 )
             n_lines = max(n_lines, orders.size)
             sim.tachometers(probe)  # constant speed: the profile's own limits fail per case
-        if "faults" in cases:  # every fault set the model cannot carry (a tooth it lacks...)
-            for text in cases["faults"].unique():
-                try:
-                    sim.check(Case(faults=text, n_planets=int(planets), signal=spec.signal))
-                except InputError as err:
-                    raise InputError(f"spec.faults: {text}: {err.field}", err.message,
-                                     err.value) from None
+        for text, faults in fault_sets.items():  # what the model cannot carry (a tooth it lacks)
+            try:
+                sim.check_faults(faults)
+            except InputError as err:
+                raise InputError(f"spec.faults: {text}: {err.field}", err.message,
+                                 err.value) from None
     return channels, n_lines, int((cases["wear_severity"] > limit).sum())
 
 
