@@ -127,6 +127,8 @@ SPEC_FILES = [
     ("spec-ripple-to-zero",
      spec_with("replicates = 2", "replicates = 2\ntorque_fluctuation_pct = [60.0]")
      + "\n[profile]\ntorque_mast_pct = 50.0\n", "torque"),
+    ("spec-random-ten-million",
+     _random_design("n = 10000000\ninput_speed_rpm = [5000, 6000]\n"), "10,000,000 cases"),
     ("spec-random-n-zero", _random_design("n = 0\ninput_speed_rpm = [5000, 6000]\n"), "random.n"),
     ("spec-random-method", _random_design('n = 3\nmethod = "sobol"\ninput_speed_rpm = [5000, 6000]\n'),
      "method"),

@@ -160,8 +160,11 @@ _Planets = Count
 _Count = Count
 _UnitId = Annotated[int, Field(ge=0, le=MAX_SEED, strict=True)]
 _Pct = Annotated[float, Field(ge=0, lt=100, allow_inf_nan=False, strict=True)]
-#: cases in one sweep (its case table is held in memory by the client: ~1 KiB per case)
-MAX_CASES = 10_000_000
+#: cases in one sweep. The client expands, checks and labels every case before the first batch:
+#: ~8.5 s and ~1.8 KiB per 100,000 / 1 case on 2 cores (``sweeps/large.toml`` scaled to 300,000
+#: and 1,000,000 cases: 24 s and 0.85 GiB, 88 s and 2.1 GiB), so ten million would wait ~15 min
+#: and need ~18 GiB before any case ran
+MAX_CASES = 1_000_000
 
 _DEFAULTS = Case()  # the single value of an axis a spec leaves out
 _PROFILE = OperatingProfile()
@@ -572,8 +575,9 @@ class SweepSpec(_Frozen):
             )
         if self.n_cases > MAX_CASES:
             raise ValueError(
-                f"the design has {self.n_cases} cases, more than the {MAX_CASES} one catalog holds"
-                " (split it into several sweeps)"
+                f"the design has {self.n_cases:,} cases, more than the {MAX_CASES:,} one catalog "
+                "holds (the client expands and checks every case before the first batch: about "
+                "90 s and 2 GiB per million); split it into several sweeps"
             )
         return self
 
