@@ -113,9 +113,10 @@ def measure(spec_path: Path, catalog: Path, workers: int) -> dict:
     }
 
 
-def bench_memory(sizes=(2000, 20000), duration_s: float = 0.02, workers: int = 2) -> dict:
-    """0.02 s records: the shortest at which every case of the grid computes (at 0.01 s the 5454 rpm
-    cases fail: the TSA needs one revolution of the monitored shaft)."""
+def bench_memory(sizes=(2000, 20000), duration_s: float = 0.03, workers: int = 2) -> dict:
+    """0.03 s records: about the shortest at which every case of the grid computes (the order
+    tracking needs two pulses of the once-per-rev tachometer, whose phase is seeded per case: at
+    0.02 s, 1.8 revolutions at 5,454 rpm, whole sweeps failed)."""
     from sweeps import sweep_spec
 
     per_point = 40  # points of the sweep grid
