@@ -19,6 +19,7 @@ from cbmsynth.indicators.order_tracking import (
     regime_synchronous_average,
     synchronous_average,
     synchronous_weights,
+    without_lines,
 )
 from cbmsynth.indicators.tsa import difference_signal
 
@@ -455,3 +456,41 @@ def test_the_tapered_average_passes_synchronous_lines_and_stops_the_others():
     assert abs(noise.std() * np.sqrt(r / 2.0044) - 1) < 4 / np.sqrt(2 * noise.size)
     with pytest.raises(InputError, match="n_revs"):
         synchronous_weights(0)
+
+
+def _angle_record(r, p, lines, rng):
+    """(2, R, P): synchronous content (shaft orders 3 and 71, the second 100x the lines), the
+    lines ``{order: amplitude}`` at random phases, channel 1 at other phases."""
+    turns = np.arange(r)[:, None] + np.arange(p)[None, :] / p
+    periodic = np.stack([a * np.cos(2 * np.pi * (3 * turns) + ph) + 100 * np.cos(
+        2 * np.pi * 71 * turns + 2 * ph) for a, ph in ((1.0, 0.3), (0.5, 1.1))])
+    moving = sum(a * np.cos(2 * np.pi * o * turns + rng.uniform(0, 2 * np.pi, (2, 1, 1)))
+                 for o, a in lines.items())
+    return periodic, periodic + moving
+
+
+def test_without_lines_removes_near_synchronous_lines_and_their_leakage():
+    """Two planetary-mesh harmonics 0.071 and 0.143 orders off orders 106 and 85 of shaft B (23
+    revolutions, as at 6,060 rpm) pass the tapered average. Zeroing their nearest orders leaves
+    their leakage in every other order (2.6 % of the first line's amplitude at order 107, more than
+    0.5 % out to order 109); fitted over the revolutions and subtracted, they leave the TSA of the
+    synchronous content to 1e-9 of the lines' amplitude, the 100x stronger mesh order untouched."""
+    from cbmsynth.indicators.tsa import without_orders
+
+    lines = {5 * 99 * 27 / 126: 1.0, 4 * 99 * 27 / 126: 0.5}
+    periodic, y = _angle_record(23, 512, lines, np.random.default_rng(0))
+    truth = synchronous_average(periodic)
+    cleaned = synchronous_average(without_lines(y, list(lines)))
+    assert np.max(np.abs(cleaned - truth)) < 1e-9
+    zeroed = without_orders(synchronous_average(y), [85, 106])
+    left = np.abs(np.fft.rfft(zeroed - without_orders(truth, [85, 106]), axis=-1)) / 256
+    assert left[0, 107] > 0.02 and np.all(left[:, 109] > 0.005), left[:, 104:110]
+
+
+def test_without_lines_leaves_a_line_it_cannot_tell_from_its_order():
+    """A line on an order (297: 14 x 99 x 27/126 exactly) repeats every revolution like the
+    synchronous content: nothing identifies it across the revolutions, and the record is returned
+    as it was (the caller removes that order from the TSA)."""
+    _, y = _angle_record(23, 1024, {297.0: 1.0}, np.random.default_rng(1))
+    assert np.array_equal(without_lines(y, [297.0]), y)
+    assert np.array_equal(without_lines(y, []), y)

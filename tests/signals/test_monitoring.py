@@ -13,6 +13,7 @@ from cbmsynth.indicators.indicator_set import (
     angle_indicators,
     angle_record,
     fe2_reference_from_angle,
+    gear_set_tsa,
     near_synchronous_orders,
     record_regime,
 )
@@ -382,9 +383,17 @@ def test_healthy_fm4_with_the_planetary_source_reads_gaussian(full_sim):
     records; through the plain mean the leakage gave 1.6-3.3, most below 2.8). The ring sensor's
     FM4 stays below the Gaussian mean (a healthy reading): its difference signal is the carrier
     comb's near-synchronous lines, sinusoids, which no average over 1 s of the pinion removes.
-    The ``gear_`` FM4 (the TSA of shaft B) stays below 4 on every channel and record, each
-    channel's mean within 0.4 of 3 (measured 2.76-3.31; single records 1.97-3.88)."""
+    The ``gear_`` FM4 (the TSA of shaft B, with the planetary mesh's near-synchronous lines fitted
+    and removed) stays below 4 on every channel and record, each channel's mean within 0.4 of 3.
+    At constant speed on B, C and the casing it is the Gaussian value: every record within the
+    range of 20,000 Gaussian TSAs put through the same gear-side processing (removing only the
+    lines' nearest orders left their leakage: single records 1.97-3.88). Channel A is left out of
+    that check: the planetary harmonics at 0.44-0.49 fs that it hears most pass the resampler's
+    transition band imperfectly (10 mg in the noise-free gear-side difference signal at 6,000 rpm;
+    0.007 mg when the same band is recorded at 51.2 kHz), and read 2.0-2.1 at 4,950 and 6,000 rpm."""
     ring = np.array([c.name == "ring_gear" for c in full_sim.channels])
+    gaussian_gear = np.array([c.name not in ("ring_gear", "A_input_lateral")
+                              for c in full_sim.channels])
     values, gear_values = [], []
     for profile, speeds in (({}, GRID_RPM[::3]), (JITTER, GRID_RPM[::36])):
         for k, speed in enumerate(speeds):
@@ -397,6 +406,13 @@ def test_healthy_fm4_with_the_planetary_source_reads_gaussian(full_sim):
             out = angle_indicators(x, y, setup, regime=regime, gear=side)
             values.append(out["fm4"])
             gear_values.append(out["gear_fm4"])
+            if not profile:
+                y_gear, setup_gear, _ = side
+                noise = np.random.default_rng(y_gear.shape[-1]).standard_normal(
+                    (20000, y_gear.shape[-1]))
+                ref_gear = gear_set_tsa(noise, setup_gear, y_gear.shape[-2])["fm4"]
+                g = out["gear_fm4"][gaussian_gear]
+                assert np.all((g >= ref_gear.min()) & (g <= ref_gear.max())), (speed, g)
             ref = _gaussian_fm4(y.shape[-1])
             fm4 = values[-1]
             assert np.all((fm4[~ring] >= ref.min()) & (fm4[~ring] <= ref.max())), (
@@ -420,7 +436,14 @@ def test_the_other_meshes_near_synchronous_orders_follow_the_tooth_counts(model4
     only the exact one."""
     pinion = gear_setup(model4, 6060.0, FS)
     gear = gear_setup(model4, 6060.0, FS, side="gear")
-    assert near_synchronous_orders(pinion, 88).tolist() == [17]
-    assert near_synchronous_orders(gear, 23).tolist() == [85, 106, 191, 212, 297, 382, 403]
-    assert near_synchronous_orders(gear, 230).tolist() == [297]
+
+    def bins(setup, n_revs):
+        return np.rint(near_synchronous_orders(setup, n_revs)).astype(int).tolist()
+
+    assert bins(pinion, 88) == [17]
+    assert bins(gear, 23) == [85, 106, 191, 212, 297, 382, 403]
+    assert bins(gear, 230) == [297]
+    # the exact orders, as the kinematics give them: 3 x 99 x 27/126 x 19/71 and 5 x 99 x 27/126
+    assert np.isclose(near_synchronous_orders(pinion, 88)[0], 3 * 99 * 27 / 126 * 19 / 71)
+    assert np.isclose(near_synchronous_orders(gear, 23)[1], 5 * 99 * 27 / 126)
     assert all(o < gear.max_order for o in gear.other_orders)

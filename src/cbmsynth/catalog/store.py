@@ -64,8 +64,10 @@ import zarr
 from zarr.storage import FsspecStore, LocalStore
 
 #: 6: the TSA indicators average with a taper and stop at the record's Nyquist order (same
-#: signals, other indicator values: a catalog of 5 cannot be resumed by this version)
-FORMAT_VERSION = 6
+#: signals, other indicator values: a catalog of 5 cannot be resumed by this version); 7: the
+#: other meshes' near-synchronous lines are fitted and removed before the average (other values
+#: of the TSA indicators again)
+FORMAT_VERSION = 7
 # The layout: every path a catalog holds is named here (catalog-relative, "/"-separated).
 MANIFEST = "manifest.json"
 SIGNALS_GROUP = "signals.zarr"

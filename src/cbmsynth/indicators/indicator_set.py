@@ -30,6 +30,7 @@ from .order_tracking import (
     revolution_regime,
     revolution_times,
     synchronous_average,
+    without_lines,
 )
 
 #: FE2 band half-width about each mesh harmonic, in orders of the monitored shaft: 5 Hz at its
@@ -541,15 +542,16 @@ def fe2_set(x, fs: float, reference: FE2Reference, setup: GearSetup,
 
 
 def near_synchronous_orders(setup: GearSetup, n_revs: int) -> np.ndarray:
-    """The TSA's orders that the other meshes' harmonics reach through an average of ``n_revs``
-    revolutions: each harmonic within :data:`~cbmsynth.indicators.order_tracking.TAPER_MAIN_LOBE`
-    ``/ n_revs`` orders of an integer order passes into that bin (the tapered average stops the
-    rest by >= 92 dB). Multiples of the monitored gear's tooth count (its own mesh harmonics,
-    removed anyway) are left out.
+    """The other meshes' harmonics that reach the TSA through an average of ``n_revs``
+    revolutions, at their exact (non-integer) orders: each harmonic within
+    :data:`~cbmsynth.indicators.order_tracking.TAPER_MAIN_LOBE` ``/ n_revs`` orders of an
+    integer order passes the average (the tapered average stops the rest by >= 92 dB). Those
+    nearest a multiple of the monitored gear's tooth count (its own mesh harmonics, removed
+    anyway) are left out.
 
-    A HUMS knows the tooth counts and removes these, as the regular signal removes the monitored
-    gear's own mesh harmonics. For the OH-58C the planetary mesh (99 carrier orders) is 21.214
-    orders of shaft B, the sun's shaft: in the 1 s TSA of B (23 revolutions at 6,060 rpm)
+    A HUMS knows the tooth counts and removes these lines, as the regular signal removes the
+    monitored gear's own mesh harmonics. For the OH-58C the planetary mesh (99 carrier orders) is
+    21.214 orders of shaft B, the sun's shaft: in the 1 s TSA of B (23 revolutions at 6,060 rpm)
     harmonics 4, 5, 9, 10, 14 (exactly 297: 14 x 99 x 27 / 126), 18 and 19 fall within 0.17
     orders of B's bins, and left the healthy ``gear_fm4`` at 1.6-2.5 (2.8-3.3 without them); in
     the pinion's TSA (88 revolutions) only harmonic 3 does (17.03).
@@ -563,14 +565,22 @@ def near_synchronous_orders(setup: GearSetup, n_revs: int) -> np.ndarray:
 
     Returns
     -------
-    ndarray of int
-        The orders (TSA bins), sorted, unique.
+    ndarray of float
+        The lines' orders of the monitored shaft, sorted.
     """
     o = np.asarray(setup.other_orders, float)
     k = np.rint(o)
     near = (np.abs(o - k) < TAPER_MAIN_LOBE / max(int(n_revs), 1)) & (k >= 1)
-    k = k[near].astype(int)
-    return np.unique(k[k % setup.n_teeth != 0])
+    near &= k.astype(int) % setup.n_teeth != 0
+    return np.sort(o[near])
+
+
+def _without_other_meshes(y, setup: GearSetup):
+    """The angle record (..., R, P) without the other meshes' near-synchronous lines
+    (:func:`~cbmsynth.indicators.order_tracking.without_lines`): their leakage across the TSA."""
+    if not setup.other_orders:
+        return y
+    return without_lines(y, near_synchronous_orders(setup, np.shape(y)[-2]))
 
 
 def gear_set_tsa(avg, setup: GearSetup, n_revs: int | None = None) -> dict[str, np.ndarray]:
@@ -608,7 +618,7 @@ def gear_set_tsa(avg, setup: GearSetup, n_revs: int | None = None) -> dict[str, 
     if setup.max_order is not None:
         avg = tsa.band_limited(avg, setup.max_order)
     if n_revs is not None and setup.other_orders:
-        avg = tsa.without_orders(avg, near_synchronous_orders(setup, n_revs))
+        avg = tsa.without_orders(avg, np.rint(near_synchronous_orders(setup, n_revs)))
     diff = tsa.difference_signal(avg, setup.n_teeth)
     reg = tsa.regular_signal(avg, setup.n_teeth)
     residual = tsa.residual_signal(avg, setup.n_teeth)
@@ -648,7 +658,7 @@ def gear_set(x, fs: float, setup: GearSetup, pulse_times=None) -> dict[str, np.n
         Bad or non-finite input, fewer than 2 pulses, no usable revolution, ``n_revs`` larger
         than available (:func:`~cbmsynth.indicators.order_tracking.angle_domain`).
     """
-    y = angle_record(x, fs, setup, pulse_times)
+    y = _without_other_meshes(angle_record(x, fs, setup, pulse_times), setup)
     return gear_set_tsa(synchronous_average(y), setup, y.shape[-2])
 
 
@@ -701,10 +711,12 @@ def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = No
         out.update(
             {k: nan for k in ["fe2_max"] + [f"fe2_h{k}" for k in range(1, setup.n_harmonics + 1)]}
         )
+    y = _without_other_meshes(y, setup)
     avg = synchronous_average(y) if regime is None else regime_synchronous_average(y, *regime)
     out.update(gear_set_tsa(avg, setup, y.shape[-2]))
     if gear is not None:
         y_gear, setup_gear, *rest = gear
+        y_gear = _without_other_meshes(y_gear, setup_gear)
         regime_gear = rest[0] if rest else None
         avg_gear = (synchronous_average(y_gear) if regime_gear is None
                     else regime_synchronous_average(y_gear, *regime_gear))

@@ -109,6 +109,7 @@ __all__ = [
     "order_spectrum",
     "synchronous_weights",
     "synchronous_average",
+    "without_lines",
     "TAPER_MAIN_LOBE",
 ]
 
@@ -677,6 +678,67 @@ def synchronous_average(y):
     if y.ndim < 2:
         raise InputError("y", "must have shape (..., n_revs, n_points_per_rev)", y.shape)
     return np.tensordot(y, synchronous_weights(y.shape[-2]), axes=([-2], [0]))
+
+
+#: a line is fitted only where the revolutions see it move by at least this share of its power
+#: (``1 - g^2``, ``g`` the tapered average's gain at its order): closer to a bin it is
+#: indistinguishable from that bin's own content, and the bin is removed instead
+LINE_MOTION_MIN = 0.02
+
+
+def without_lines(y, orders):
+    """An angle-domain record without the lines at the (non-integer) shaft orders ``orders``: each
+    line's amplitude and phase fitted over the whole record and the line subtracted.
+
+    A line ``o`` orders from the nearest integer passes the synchronous average with the taper's
+    gain near ``o``, and what the average keeps of it is one revolution of a sinusoid that does
+    not close on itself: its DFT leaks into every order of the TSA as ``sin(pi d) / (pi (m -
+    o))``. Removing the nearest order from the TSA leaves the rest (a planetary-mesh harmonic
+    0.07 orders off order 106 of shaft B leaves 2-3 % of its amplitude at orders 105 and 107,
+    more than 0.5 % out to 103 and 109, ...: 5-60 mg in the healthy gear-side difference signal,
+    up to 10 times the averaged noise; ``tests/indicators/test_order_tracking.py``). Across the
+    revolutions, though, the line's phase advances by ``2 pi o`` per revolution, while every
+    synchronous component repeats: the revolutions' deviations from their tapered mean are
+    regressed (weighted by the taper) on the lines' own deviations, which identifies each line
+    apart from the synchronous content, and the fitted lines are subtracted from every
+    revolution. Lines the revolutions barely see move (:data:`LINE_MOTION_MIN`) are
+    left to the caller (they sit on a bin: remove that order from the TSA).
+
+    Parameters
+    ----------
+    y : array_like, shape (..., R, P)
+        Angle-domain record (:func:`angle_domain`), any unit.
+    orders : array_like of float
+        The lines' orders, known from the kinematics, in (0, P/2).
+
+    Returns
+    -------
+    ndarray, shape (..., R, P)
+        Unit of ``y``.
+    """
+    y = np.asarray(y, float)
+    if y.ndim < 2:
+        raise InputError("y", "must have shape (..., n_revs, n_points_per_rev)", y.shape)
+    r, p = y.shape[-2:]
+    o = np.asarray(orders, float).ravel()
+    o = o[(o > 0) & (o < p / 2)]
+    w = synchronous_weights(r)
+    gain = np.abs(np.exp(2j * np.pi * np.outer(o, np.arange(r))) @ w)
+    o = o[1.0 - gain**2 > LINE_MOTION_MIN]
+    if not o.size:
+        return y
+    turns = (np.arange(r)[:, None] + np.arange(p)[None, :] / p).ravel()  # revolutions, (R P,)
+    line = np.exp(2j * np.pi * np.outer(turns, o))  # (R P, L)
+    mean = np.tensordot(w, line.reshape(r, p, -1), axes=([0], [0]))  # (P, L)
+    moving = line - np.tile(mean, (r, 1))
+    sw = np.repeat(np.sqrt(w), p)[:, None]
+    basis = np.concatenate([moving.real, moving.imag], axis=1) * sw  # (R P, 2 L)
+    flat = y.reshape(-1, r * p)
+    dev = (flat.reshape(-1, r, p) - synchronous_average(flat.reshape(-1, r, p))[:, None, :])
+    rhs = basis.T @ (dev.reshape(-1, r * p).T * sw)  # (2 L, M)
+    coef = np.linalg.pinv(basis.T @ basis, rcond=1e-10) @ rhs
+    fitted = np.concatenate([line.real, line.imag], axis=1) @ coef  # (R P, M)
+    return (flat - fitted.T).reshape(y.shape)
 
 
 @lru_cache(maxsize=8)
