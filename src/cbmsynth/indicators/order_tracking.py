@@ -727,18 +727,31 @@ def without_lines(y, orders):
     o = o[1.0 - gain**2 > LINE_MOTION_MIN]
     if not o.size:
         return y
-    turns = (np.arange(r)[:, None] + np.arange(p)[None, :] / p).ravel()  # revolutions, (R P,)
-    line = np.exp(2j * np.pi * np.outer(turns, o))  # (R P, L)
-    mean = np.tensordot(w, line.reshape(r, p, -1), axes=([0], [0]))  # (P, L)
-    moving = line - np.tile(mean, (r, 1))
-    sw = np.repeat(np.sqrt(w), p)[:, None]
-    basis = np.concatenate([moving.real, moving.imag], axis=1) * sw  # (R P, 2 L)
-    flat = y.reshape(-1, r * p)
-    dev = (flat.reshape(-1, r, p) - synchronous_average(flat.reshape(-1, r, p))[:, None, :])
-    rhs = basis.T @ (dev.reshape(-1, r * p).T * sw)  # (2 L, M)
-    coef = np.linalg.pinv(basis.T @ basis, rcond=1e-10) @ rhs
-    fitted = np.concatenate([line.real, line.imag], axis=1) @ coef  # (R P, M)
-    return (flat - fitted.T).reshape(y.shape)
+    # Each basis function is separable in revolution r and angle theta: the line is
+    # e(r) s(theta), e = exp(2 pi i o r), s = exp(2 pi i o theta), and its deviation from the
+    # tapered mean is z(r) s(theta), z = e - sum_r w_r e. The real basis (Re, Im of z s for each
+    # line) is sum_k F[r, a, k] S[theta, a, k], so the weighted normal equations need only
+    # R x P products with S, never the R P x 2L basis itself. The deviations' right-hand side
+    # needs no mean: sum_r w_r z(r) = 0.
+    rot = np.exp(2j * np.pi * np.outer(np.arange(r), o))  # (R, L)
+    z = rot - (w @ rot)
+    s = np.exp(2j * np.pi * np.outer(np.arange(p) / p, o))  # (P, L)
+
+    def factors(c):  # Re(c s) = Re c Re s - Im c Im s;  Im(c s) = Re c Im s + Im c Re s
+        return np.stack([np.concatenate([c.real, c.real], axis=1),
+                         np.concatenate([-c.imag, c.imag], axis=1)], axis=-1)  # (R, 2L, 2)
+
+    angle = np.stack([np.concatenate([s.real, s.imag], axis=1),
+                      np.concatenate([s.imag, s.real], axis=1)], axis=-1)  # (P, 2L, 2)
+    f_dev, f_line = factors(z), factors(rot)
+    gram = np.einsum("akbj,akbj->ab", np.einsum("r,rak,rbj->akbj", w, f_dev, f_dev),
+                     np.einsum("pak,pbj->akbj", angle, angle))
+    flat = y.reshape(-1, r, p)
+    proj = (flat.reshape(-1, p) @ angle.reshape(p, -1)).reshape(flat.shape[0], r, *angle.shape[1:])
+    rhs = np.einsum("r,rak,crak->ca", w, f_dev, proj)
+    coef = rhs @ np.linalg.pinv(gram, rcond=1e-10).T  # (M, 2L)
+    lines = (coef[:, None, :, None] * f_line[None]).reshape(-1, angle[0].size)
+    return (flat - (lines @ angle.reshape(p, -1).T).reshape(flat.shape)).reshape(y.shape)
 
 
 @lru_cache(maxsize=8)
