@@ -33,13 +33,30 @@ _USER_ERRNOS = {
 }
 
 
+#: library parameters whose CLI option has another name
+_OPTION_NAMES = {"speed_rpm": "speed", "torque_nm": "torque", "n_planets": "planets"}
+
+
+def _as_option(err: InputError) -> InputError:
+    """The error with its field named as the running command's option: the library names its
+    own parameters (``catalog``, ``batch_size``), the user typed ``--catalog``, ``--batch-size``."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is None or not err.field:
+        return err
+    name = _OPTION_NAMES.get(err.field, err.field)
+    for param in ctx.command.params:
+        if isinstance(param, click.Option) and param.name == name:
+            return InputError(max(param.opts, key=len), err.message, err.value)
+    return err
+
+
 def _user_errors(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
         except InputError as err:
-            click.echo(f"error: {_one_line(str(err))}", err=True)
+            click.echo(f"error: {_one_line(str(_as_option(err)))}", err=True)
             sys.exit(2)
         except OSError as err:
             # a path the checks below could not foresee (a read-only mount, a full disk): the

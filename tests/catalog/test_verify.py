@@ -246,7 +246,7 @@ def test_a_format_1_catalog_is_refused_with_a_clear_message(cat):
     with pytest.raises(InputError, match=f"^catalog: {text}"):
         Catalog.open(str(cat))
     before = tree_digest(cat)
-    with pytest.raises(InputError, match=f"^--catalog: {text}"):
+    with pytest.raises(InputError, match=f"^catalog: {text}"):
         run_sweep(str(SPEC), catalog=str(cat), workers=1, batch_size=BATCH, progress=False)
     assert tree_digest(cat) == before  # refused before anything was written
     res = CliRunner().invoke(main, ["info", str(cat)])

@@ -567,7 +567,7 @@ def test_a_batch_too_large_for_a_worker_is_refused_naming_the_size_that_fits(tmp
     with pytest.raises(InputError) as caught:
         run_sweep(parse_spec(spec), catalog=str(target), workers=1, batch_size=16, progress=False)
     text = str(caught.value)
-    assert text.startswith("--batch-size: a batch of 16 cases of 8 channels x 6144000 samples")
+    assert text.startswith("batch_size: a batch of 16 cases of 8 channels x 6144000 samples")
     assert "use --batch-size 2 or fewer" in text and "\n" not in text
     assert not target.exists()  # refused before anything was written
 

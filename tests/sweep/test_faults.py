@@ -294,7 +294,7 @@ def test_a_full_disk_stops_the_sweep_at_the_first_batch_in_one_line():
             run_sweep(str(SPEC), catalog=url, scheduler=cluster.scheduler_address,
                       batch_size=BATCH, progress=False, max_in_flight=1)
         message = str(caught.value)
-        assert "\n" not in message and message.startswith("--catalog: the disk is full: batch 1")
+        assert "\n" not in message and message.startswith("catalog: the disk is full: batch 1")
         assert "free space and rerun the same command to resume" in message
         # nothing after batch 1 was started: one batch in flight at a time
         fragments = sorted({p.rsplit("/", 1)[-1][:11] for p in FullAfterBatch0.opened

@@ -77,7 +77,7 @@ class CatalogLock:
     store : CatalogStore
         The catalog to lock.
     field : str
-        The argument the catalog came from (default ``"--catalog"``), named in the refusal.
+        The argument the catalog came from (default ``"catalog"``), named in the refusal.
 
     Attributes
     ----------
@@ -94,7 +94,7 @@ class CatalogLock:
         On entry, if another live sweep holds the lock (:meth:`acquire`).
     """
 
-    def __init__(self, store: CatalogStore, field: str = "--catalog"):
+    def __init__(self, store: CatalogStore, field: str = "catalog"):
         self.store = store
         self.field = field  # the argument the catalog came from, for the refusal
         self.token = uuid.uuid4().hex

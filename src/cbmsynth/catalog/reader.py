@@ -315,7 +315,7 @@ class Catalog:
         if columns is not None:
             unknown = [c for c in columns if c not in names]
             if unknown:
-                raise InputError("--columns", "unknown column", unknown[0])
+                raise InputError("columns", "unknown column", unknown[0])
         filt = parse(where, names).to_pyarrow(ds.schema) if where else None
         table = ds.to_table(filter=filt)
         frame = table.to_pandas()
@@ -478,8 +478,8 @@ class Catalog:
         self, frame: pd.DataFrame, speed_rpm, torque_nm, n_planets, wear=None, fluctuation=None
     ):
         for name, value, col in (
-            ("--speed", speed_rpm, "input_speed_rpm"),
-            ("--torque", torque_nm, "input_torque_nm"),
+            ("speed_rpm", speed_rpm, "input_speed_rpm"),
+            ("torque_nm", torque_nm, "input_torque_nm"),
         ):
             lo, hi = frame[col].min(), frame[col].max()
             if not lo - 1e-9 <= value <= hi + 1e-9:
@@ -487,7 +487,7 @@ class Catalog:
         sub = frame[frame["n_planets"] == n_planets]
         if sub.empty:
             raise InputError(
-                "--planets",
+                "n_planets",
                 f"not in the catalog (has {sorted(frame['n_planets'].unique())})",
                 n_planets,
             )

@@ -114,11 +114,11 @@ def write_study(result: SensitivityResult, out_dir, top: int = 15) -> dict[str, 
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise InputError("--out", "exists and is not a directory", str(out))
+        raise InputError("out", "exists and is not a directory", str(out))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise InputError("--out", f"cannot create the directory: {err.strerror}", str(out)) from None
+        raise InputError("out", f"cannot create the directory: {err.strerror}", str(out)) from None
     paths = {kind: out / name for kind, name in FILES.items()}
     table = result.to_frame()
     table.to_csv(paths["csv"], index=False)

@@ -43,11 +43,11 @@ def write_signals(ds: xr.Dataset, path, overwrite: bool = False) -> Path:
         folder does not exist.
     """
     path = Path(path)
-    _check_suffix(path, "--out")
+    _check_suffix(path, "out")
     if path.exists() and not overwrite:
-        raise InputError("--out", "exists (use --overwrite to replace it)", str(path))
+        raise InputError("out", "exists (use --overwrite to replace it)", str(path))
     if not path.parent.is_dir():
-        raise InputError("--out", "folder does not exist", str(path.parent))
+        raise InputError("out", "folder does not exist", str(path.parent))
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp{path.suffix}")
     try:
         if path.suffix == ".zarr":

@@ -204,13 +204,13 @@ def dataset_indicators(model: Model, ds: xr.Dataset, reference: xr.Dataset | Non
     ref = None
     if reference is not None:
         if reference.sizes["time"] != ds.sizes["time"] or float(reference.attrs["fs_hz"]) != fs:
-            raise InputError("--reference", "must have the same sampling rate and length")
+            raise InputError("reference", "must have the same sampling rate and length")
         if list(reference.channel.values) != list(ds.channel.values):
-            raise InputError("--reference", "must have the same channels")
+            raise InputError("reference", "must have the same channels")
         for key in ("input_speed_rpm", "input_torque_nm", "n_planets"):
             if reference.attrs.get(key) != ds.attrs.get(key):
                 raise InputError(
-                    "--reference",
+                    "reference",
                     f"is at another operating condition ({key} "
                     f"{reference.attrs.get(key)} vs {ds.attrs.get(key)})",
                 )

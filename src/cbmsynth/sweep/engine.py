@@ -445,7 +445,7 @@ def _check_existing(store: CatalogStore, manifest: dict, overwrite: bool,
     foreign = store.foreign_entries()
     if foreign:
         raise InputError(
-            "--catalog",
+            "catalog",
             f"exists and is not a cbmsynth catalog (it holds {foreign[0]!r}, which no sweep "
             "writes); cbmsynth never deletes it: choose another --catalog",
             store.url,
@@ -456,7 +456,7 @@ def _check_existing(store: CatalogStore, manifest: dict, overwrite: bool,
             # catalog entries without a manifest: a creation interrupted before this cbmsynth
             # wrote the manifest first (older versions wrote it last)
             raise InputError(
-                "--catalog",
+                "catalog",
                 f"holds catalog files ({', '.join(ours)}) but no {MANIFEST}: an interrupted "
                 "creation; use --overwrite to replace it",
                 store.url,
@@ -477,18 +477,18 @@ def _check_existing(store: CatalogStore, manifest: dict, overwrite: bool,
             store.write_json(MANIFEST, manifest)  # regenerated: the resume completes the rest
             return True
         raise InputError(
-            "--catalog",
+            "catalog",
             f"{MANIFEST} {problem}, and no commit marker shows the batches are this sweep's; "
             "use --overwrite to regenerate the catalog",
             store.url,
         )
     problem = format_version_problem(old.get("format_version"))
     if problem:
-        raise InputError("--catalog", problem, store.url)
+        raise InputError("catalog", problem, store.url)
     for key in ("spec_hash", "config_hash", "batch_size"):
         if old.get(key) != manifest[key]:
             raise InputError(
-                "--catalog",
+                "catalog",
                 f"holds a different sweep ({key} differs); use "
                 "--overwrite to replace it or choose another --catalog",
                 store.url,
@@ -547,7 +547,7 @@ def _check_batch_memory(plan: SweepPlan, spec: SweepSpec) -> None:
         advice = (f"use --batch-size {fits} or fewer" if fits >= 1 else
                   "shorten signal.duration_s or lower signal.fs_hz: one case alone is too large")
         raise InputError(
-            "--batch-size",
+            "batch_size",
             f"a batch of {plan.batch_size} cases of {rows} channels x {spec.signal.n_samples} "
             f"samples holds {plan.batch_size * per_case / 2**20:.0f} MiB of records, more than "
             f"the {MAX_BATCH_BYTES / 2**20:.0f} MiB a worker may hold at once; {advice}",
@@ -568,7 +568,7 @@ def _client(workers: int | None, scheduler: str | None):
             return Client(scheduler), None
         if not Path(scheduler).exists():
             raise InputError(
-                "--scheduler", "is neither a tcp:// address nor a scheduler file", scheduler
+                "scheduler", "is neither a tcp:// address nor a scheduler file", scheduler
             )
         return Client(scheduler_file=scheduler), None
     import os
@@ -776,7 +776,7 @@ def run_sweep(
         filling up (the sweep stops and can be resumed).
     """
     spec, config = load_sweep(spec)
-    batch_size = check("--batch-size", batch_size, Count)
+    batch_size = check("batch_size", batch_size, Count)
     cases = expand(spec, config_hash(config), FORMAT_VERSION)
     with single_threaded():  # small dense eigenproblems: BLAS threads only contend
         channels, n_lines, n_over_limit = _preflight(config, cases, spec)
@@ -785,7 +785,7 @@ def run_sweep(
     url = catalog or str(Path("catalog") / spec.name)
     store = CatalogStore(url)
     if is_local(url) and Path(store.root).exists() and not Path(store.root).is_dir():
-        raise InputError("--catalog", "is a file, not a folder", url)
+        raise InputError("catalog", "is a file, not a folder", url)
     plan = SweepPlan(
         url if not is_local(url) else store.root,
         config.model_dump_json(),
@@ -913,7 +913,7 @@ def run_sweep(
         b, err = disk_full
         where = f" ({err.filename})" if getattr(err, "filename", None) else ""
         raise InputError(
-            "--catalog",
+            "catalog",
             f"the disk is full: batch {b} could not be written{where}, so the sweep stopped "
             f"with {len(now)} of {n_batches} batches committed; free space and rerun the same "
             "command to resume",
