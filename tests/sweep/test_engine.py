@@ -584,12 +584,10 @@ def test_reference_chunks_have_one_owner_each_and_cover_every_condition():
     n, batch = 1000, 16
     # conditions in order of first appearance, each repeated a few times (replicates, units)
     cond = np.sort(rng.integers(0, 300, n))
-    cases = pd.DataFrame({"condition_id": [f"c{c:04d}" for c in cond]})
-    owners = _reference_owners(cases, batch)
-    first = cases.drop_duplicates("condition_id").index.to_numpy()
-    chunks = {j: rows for per_batch in owners.values() for j, rows in per_batch.items()}
-    assert sorted(chunks) == list(range(-(-len(first) // REFERENCE_CHUNK)))  # one owner each
-    assert [r for j in sorted(chunks) for r in chunks[j]] == list(first)  # every condition once
-    for b, per_batch in owners.items():
-        for rows in per_batch.values():
-            assert rows[0] // batch == b and len(rows) <= REFERENCE_CHUNK
+    first = pd.Series(cond).drop_duplicates().index.to_numpy()  # each condition's first row
+    owners = _reference_owners(first, batch)
+    chunks = sorted(j for per_batch in owners.values() for j in per_batch)
+    assert chunks == list(range(-(-len(first) // REFERENCE_CHUNK)))  # one owner each
+    for b, per_batch in owners.items():  # the batch of the chunk's first condition's first case
+        for j in per_batch:
+            assert first[j * REFERENCE_CHUNK] // batch == b

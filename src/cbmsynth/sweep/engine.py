@@ -19,6 +19,7 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import dask
 import numpy as np
 import pandas as pd
 import pyarrow as pa
@@ -60,7 +61,7 @@ from ..signals.faults import NO_FAULT, SIZE_UNITS, canonical_faults, parse_fault
 from ..signals.sensors import select_channels
 from ..signals.severity import fault_labels
 from ..signals.simulate import Simulator
-from .spec import CONDITION_COLUMNS, SweepSpec, expand, load_spec, spec_file, spec_hash
+from .spec import CONDITION_COLUMNS, CaseTable, SweepSpec, load_spec, spec_file, spec_hash
 from .worker import SweepPlan, run_batch
 
 DEFAULT_BATCH_SIZE = 16
@@ -71,6 +72,12 @@ MAX_BATCH_BYTES = 512 * 2**20
 MAX_REPORTED_FAILURES = 1000
 #: the manifest status while a catalog is being created (written before anything else)
 CREATING = "creating"
+#: cases (conditions) per chunk of the case (condition) coordinate arrays and per row group of
+#: the conditions table: the client writes them a chunk at a time, so its memory does not grow
+#: with the sweep (a table of at most this many keeps the single chunk zarr would choose)
+COORD_CHUNK = 8192
+#: messages and stimuli Dask keeps for debugging, per connection and per worker (default 1,000)
+DASK_LOG_LENGTH = 50
 
 
 @dataclass
@@ -142,7 +149,7 @@ def _resolve_model_path(spec: SweepSpec, spec_path: str | Path | None) -> str:
     return str(candidate) if candidate.exists() else spec.model
 
 
-def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str, ...], int, int]:
+def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ...], int, int]:
     """Resolve channels and line count, and fail early (before touching a catalog) on what would
     fail every case: an unknown channel, fs too low, a planet count that does not fit. Returns the
     channels, the number of excitation lines, and how many cases exceed the wear limit (those fail
@@ -151,13 +158,15 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
     channels, n_lines = None, 0
     limit = min((f.max_wear_severity for f in config.forcing), default=np.inf)
     # each distinct fault set once (a random design draws a new size for nearly every case)
-    fault_sets = ({text: canonical_faults(parse_faults(text)) for text in cases["faults"].unique()}
-                  if "faults" in cases else {})
-    for planets in sorted(cases["n_planets"].unique()):
+    texts = table.points.values("faults")
+    fault_sets = ({} if texts is None else
+                  {text: canonical_faults(parse_faults(text)) for text in texts})
+    speeds = table.points.values("input_speed_rpm")
+    for planets in table.points.values("n_planets"):
         model = build_model(config, n_planets=int(planets) if config.planetary else None)
         sim = Simulator(model, spec.signal.channels)
         channels = tuple(c.name for c in sim.channels)
-        for speed in (cases["input_speed_rpm"].min(), cases["input_speed_rpm"].max()):
+        for speed in (speeds[0], speeds[-1]):
             probe = Case(input_speed_rpm=float(speed), n_planets=int(planets), signal=spec.signal)
             # the lines without their responses (one eigendecomposition each: the workers' job)
             orders = np.concatenate([e.input_orders for e in sim.excitations(probe)])
@@ -178,17 +187,26 @@ def _preflight(config, cases: pd.DataFrame, spec: SweepSpec) -> tuple[tuple[str,
             except InputError as err:
                 raise InputError(f"spec.faults: {text}: {err.field}", err.message,
                                  err.value) from None
-    return channels, n_lines, int((cases["wear_severity"] > limit).sum())
+    n_over = table.points.count_above("wear_severity", limit) * table.replicates
+    return channels, n_lines, n_over
 
 
-def _conditions(cases: pd.DataFrame) -> pd.DataFrame:
-    cols = ["condition_id", *CONDITION_COLUMNS]
-    cond = cases[cols].drop_duplicates("condition_id").reset_index(drop=True)
-    cond.insert(1, "index", np.arange(len(cond), dtype=np.int64))
+def _conditions(table: CaseTable, start: int, stop: int) -> pd.DataFrame:
+    """Conditions ``start:stop`` of the conditions table (in the order of their first case)."""
+    stop = min(stop, len(table.condition_rows))
+    cond = table.frame(table.condition_rows[start:stop])[["condition_id", *CONDITION_COLUMNS]]
+    cond = cond.reset_index(drop=True)
+    cond.insert(1, "index", np.arange(start, stop, dtype=np.int64))
     return cond
 
 
-def case_labels(config, cases: pd.DataFrame) -> pd.DataFrame:
+def _labelled(table: CaseTable, config, rows, models: dict) -> pd.DataFrame:
+    """Rows ``rows`` of the case table with their labels (the columns a worker takes)."""
+    cases = table.frame(rows)
+    return pd.concat([cases, case_labels(config, cases, models)], axis=1)
+
+
+def case_labels(config, cases: pd.DataFrame, models: dict | None = None) -> pd.DataFrame:
     """The label columns (:data:`~cbmsynth.catalog.labels.LABEL_COLUMNS`) of every case of a case
     table, computed once by the client: they are coordinates of signals.zarr and columns of every
     fragment. A local fault's physical size and normalised severity are the model's (one model per
@@ -199,14 +217,16 @@ def case_labels(config, cases: pd.DataFrame) -> pd.DataFrame:
     config : TransmissionConfig
         The sweep's transmission configuration.
     cases : pandas.DataFrame
-        The expanded case table (``wear_severity``, ``n_planets`` and, optionally, ``faults``).
+        Rows of the case table (``wear_severity``, ``n_planets`` and, optionally, ``faults``).
+    models : dict, optional
+        A cache of the models built, by planet count (kept by a caller that labels many slices).
 
     Returns
     -------
     pandas.DataFrame
         The label columns, indexed like ``cases``.
     """
-    models: dict[int, object] = {}
+    models = {} if models is None else models
     per_text: dict[tuple[str, int], tuple] = {}
     faults = []
     texts = cases["faults"] if "faults" in cases else pd.Series(NO_FAULT, index=cases.index)
@@ -256,9 +276,10 @@ def _manifest(spec, config, plan, cases, status) -> dict:
     }
 
 
-def _channel_coords(config, plan, cases) -> dict:
-    """Each channel's kind, location (node or casing point), global position and axis."""
-    planets = int(cases["n_planets"].iloc[0]) if config.planetary and len(cases) else None
+def _channel_coords(config, plan, n_planets: int) -> dict:
+    """Each channel's kind, location (node or casing point), global position and axis (on the
+    model of the first case's planet count)."""
+    planets = int(n_planets) if config.planetary else None
     channels = select_channels(build_model(config, n_planets=planets), list(plan.channels))
     out = {
         "channel_kind": (np.asarray([c.kind for c in channels], dtype=str), "channel"),
@@ -284,21 +305,43 @@ _COORD_UNITS = {
 }
 
 
+def _coord_values(values) -> np.ndarray:
+    values = np.asarray(values)
+    return values.astype(str) if values.dtype.kind in "OU" else values
+
+
+def _coord_array(group: zarr.Group, name: str, values: np.ndarray, n: int, dim: str,
+                 chunk: int | None = None) -> zarr.Array:
+    """A one-dimensional coordinate array of ``n`` values like ``values`` (strings as
+    variable-length UTF-8), with its units where it has one; zarr's own chunks unless
+    ``chunk``."""
+    attrs = {"units": _COORD_UNITS[name]} if name in _COORD_UNITS else {}
+    dtype = str if values.dtype.kind == "U" else values.dtype  # variable-length UTF-8
+    return group.create_array(
+        name, shape=(n,), dtype=dtype, dimension_names=(dim,), attributes=attrs,
+        compressors=_COORD_CODECS, **({"chunks": (min(n, chunk),)} if chunk else {}),
+    )
+
+
 def _write_coords(group: zarr.Group, coords: dict) -> None:
-    """One-dimensional coordinate arrays ``name -> (values, dimension)`` (strings as
-    variable-length UTF-8), each with its units where it has one."""
+    """One-dimensional coordinate arrays ``name -> (values, dimension)``."""
     for name, (values, dim) in coords.items():
-        values = np.asarray(values)
-        if values.dtype.kind in "OU":
-            values = values.astype(str)
-        attrs = {"units": _COORD_UNITS[name]} if name in _COORD_UNITS else {}
-        dtype = str if values.dtype.kind == "U" else values.dtype  # variable-length UTF-8
-        array = group.create_array(
-            name, shape=values.shape, dtype=dtype, dimension_names=(dim,), attributes=attrs,
-            compressors=_COORD_CODECS,
-        )
+        values = _coord_values(values)
+        array = _coord_array(group, name, values, len(values), dim)
         if values.size:
             array[:] = values
+
+
+def _write_coord_chunks(group: zarr.Group, dim: str, n: int, chunks) -> None:
+    """Coordinate arrays of ``n`` values along ``dim``, in chunks of :data:`COORD_CHUNK`, from
+    ``chunks``: ``(start, {name: values})`` for consecutive chunks, each written as it comes."""
+    arrays = {}
+    for start, coords in chunks:
+        for name, values in coords.items():
+            values = _coord_values(values)
+            if name not in arrays:
+                arrays[name] = _coord_array(group, name, values, n, dim, COORD_CHUNK)
+            arrays[name][start:start + len(values)] = values
 
 
 def _consolidate(store: CatalogStore, name: str) -> None:
@@ -310,10 +353,13 @@ def _consolidate(store: CatalogStore, name: str) -> None:
         zarr.consolidate_metadata(store.zarr_store(name))
 
 
-def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, manifest) -> None:
+def _initialise(store: CatalogStore, spec, config, plan, table: CaseTable, manifest,
+                labelled) -> None:
     """Create the catalog's arrays, coordinates, conditions table and dataset card (everything
-    but the batches: those the workers write)."""
+    but the batches: those the workers write). ``labelled(rows)`` gives rows of the table with
+    their labels; the case and condition coordinates are written a chunk at a time."""
     n_t = spec.signal.n_samples
+    n_cases, n_conditions = len(table), len(table.condition_rows)
     signals = zarr.open_group(store.zarr_store(SIGNALS_GROUP), mode="w",
                               attributes=global_attributes(manifest, "signals"))
     signals.create_array(
@@ -321,7 +367,7 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, mani
         # noise-dominated float32: byte shuffle + lz4 stores 25 % smaller than zstd and writes
         # twice as fast (measured on 16 x 3 x 25600 chunks: 10.5 vs 19 ms, ratio 0.76 vs 0.90)
         compressors=[BloscCodec(cname="lz4", clevel=5, shuffle="shuffle"), Crc32cCodec()],
-        shape=(len(cases), len(plan.channels), n_t),
+        shape=(n_cases, len(plan.channels), n_t),
         chunks=(plan.batch_size, len(plan.channels), n_t),
         dtype="float32",
         fill_value=np.nan,
@@ -342,7 +388,7 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, mani
         # (ratio 0.024), smaller and faster than blosc (measured on 16 x 1 x 25600 chunks: zstd-3
         # 2.4 KB/case, 2.7 ms; blosc-zstd-shuffle 2.7 KB, 14 ms; blosc-lz4-shuffle 4.7 KB)
         compressors=[ZstdCodec(level=3), Crc32cCodec()],
-        shape=(len(cases), len(tachs), n_t),
+        shape=(n_cases, len(tachs), n_t),
         chunks=(plan.batch_size, max(len(tachs), 1), n_t),
         dtype="float32",
         fill_value=np.nan,
@@ -357,7 +403,6 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, mani
     )
     # coordinates, written once here (workers write only their acceleration and tachometer chunks)
     coords = {
-        "case": (cases["case_id"], "case"),
         "channel": (plan.channels, "channel"),
         "time": (np.arange(n_t) / spec.signal.fs_hz, "time"),
         "tacho": ([t.name for t in tachs], "tacho"),
@@ -365,14 +410,20 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, mani
         "pulses_per_rev": (np.asarray([t.pulses_per_rev for t in tachs], np.int64), "tacho"),
         "tacho_angle_deg": (np.asarray([t.angle_deg for t in tachs], np.float64), "tacho"),
     }
-    coords.update(_channel_coords(config, plan, cases))
-    coords.update({name: (cases[name].to_numpy(), "case") for name in CASE_COORDS})
+    coords.update(_channel_coords(config, plan, table.frame([0])["n_planets"].iloc[0]))
     _write_coords(signals, coords)
+
+    def case_chunks():
+        for start in range(0, n_cases, COORD_CHUNK):
+            cases = labelled(np.arange(start, min(start + COORD_CHUNK, n_cases)))
+            yield start, {"case": cases["case_id"], **{name: cases[name] for name in CASE_COORDS}}
+
+    _write_coord_chunks(signals, "case", n_cases, case_chunks())
     _consolidate(store, SIGNALS_GROUP)
 
     group = zarr.open_group(store.zarr_store(REFERENCES_GROUP), mode="w",
                             attributes=global_attributes(manifest, "references"))
-    shape = (len(conditions), len(plan.channels), plan.n_lines)
+    shape = (n_conditions, len(plan.channels), plan.n_lines)
     coordinates = " ".join(CONDITION_COORDS)
     for name, units, long_name in (
         ("line_amplitude", "m s-2", "amplitude of the noise-free healthy line"),
@@ -399,16 +450,25 @@ def _initialise(store: CatalogStore, spec, config, plan, cases, conditions, mani
         compressors=_COORD_CODECS,
     )
     _write_coords(group, {
-        "condition": (conditions["condition_id"], "condition"),
         "channel": (plan.channels, "channel"),
         "line": (np.arange(plan.n_lines, dtype=np.int64), "line"),
-        **{name: (conditions[name].to_numpy(), "condition") for name in CONDITION_COORDS},
     })
-    _consolidate(store, REFERENCES_GROUP)
+    sink, writer = io.BytesIO(), None
 
-    sink = io.BytesIO()
-    pq.write_table(pa.Table.from_pandas(conditions, preserve_index=False), sink,
-                   write_page_checksum=True)
+    def condition_chunks():  # each chunk of the conditions table: a row group, then coordinates
+        nonlocal writer
+        for start in range(0, n_conditions, COORD_CHUNK):
+            conditions = _conditions(table, start, start + COORD_CHUNK)
+            rows = pa.Table.from_pandas(conditions, preserve_index=False)
+            if writer is None:
+                writer = pq.ParquetWriter(sink, rows.schema, write_page_checksum=True)
+            writer.write_table(rows)
+            yield start, {"condition": conditions["condition_id"],
+                          **{name: conditions[name] for name in CONDITION_COORDS}}
+
+    _write_coord_chunks(group, "condition", n_conditions, condition_chunks())
+    writer.close()
+    _consolidate(store, REFERENCES_GROUP)
     store.write_bytes_atomic(CONDITIONS, sink.getvalue())
     store.write_bytes_atomic(CARD, dataset_card(manifest).encode())
 
@@ -420,7 +480,7 @@ _IDENTITY = ("format_version", "spec_hash", "config_hash", "batch_size")
 def _ours_by_markers(store: CatalogStore, case_ids, batch_size: int) -> bool:
     """Whether the catalog's batches are this sweep's: at least one commit marker, and every one
     lists exactly the case ids (which hash every parameter, the config and the format version) of
-    its batch of ``case_ids``."""
+    its batch, ``case_ids(start, stop)``."""
     markers = [n for n in store.list(COMMITS_DIR) if MARKER_RE.match(n)]
     if not markers:
         return False
@@ -428,7 +488,7 @@ def _ours_by_markers(store: CatalogStore, case_ids, batch_size: int) -> bool:
         try:
             marker = store.read_json(f"{COMMITS_DIR}/{name}")
             b = int(marker["batch"])
-            if list(marker["case_ids"]) != list(case_ids[b * batch_size:(b + 1) * batch_size]):
+            if list(marker["case_ids"]) != case_ids(b * batch_size, (b + 1) * batch_size):
                 return False
         except (ValueError, UnicodeDecodeError, KeyError, TypeError):
             return False
@@ -441,7 +501,8 @@ def _check_existing(store: CatalogStore, manifest: dict, overwrite: bool,
     Refuses a folder that is not a cbmsynth catalog, even with ``overwrite`` (it is never
     deleted), and a catalog of a different sweep unless ``overwrite``. A manifest that cannot be
     read is regenerated (it derives from the spec and the config, which this sweep has) when the
-    catalog's commit markers prove the batches are this sweep's (``case_ids``, in case order)."""
+    catalog's commit markers prove the batches are this sweep's (``case_ids(start, stop)``: the
+    ids of the sweep's rows ``start:stop``)."""
     foreign = store.foreign_entries()
     if foreign:
         raise InputError(
@@ -523,17 +584,15 @@ def _committed(store: CatalogStore) -> set[int]:
     return {int(m.group(1)) for m in map(MARKER_RE.match, store.list(COMMITS_DIR)) if m}
 
 
-def _reference_owners(cases: pd.DataFrame, batch_size: int) -> dict[int, dict[int, list[int]]]:
-    """Which batch writes which chunk of references.zarr: ``{batch: {chunk: [row, ...]}}``, the
-    rows being each condition's first case (whose healthy twin gives its reference), in
-    condition order. Conditions are indexed in the order of their first case, so chunk ``j``
-    (conditions ``j * REFERENCE_CHUNK`` onwards) goes to the batch of its first condition's first
-    case, which writes the chunk whole: no two tasks write one chunk."""
-    first = cases.reset_index(drop=True).drop_duplicates("condition_id").index.to_numpy()
-    owners: dict[int, dict[int, list[int]]] = {}
+def _reference_owners(first: np.ndarray, batch_size: int) -> dict[int, list[int]]:
+    """Which batch writes which chunks of references.zarr: ``{batch: [chunk, ...]}``, given each
+    condition's first row ``first`` (whose healthy twin gives its reference), in condition order.
+    Conditions are indexed in the order of their first case, so chunk ``j`` (conditions
+    ``j * REFERENCE_CHUNK`` onwards) goes to the batch of its first condition's first case, which
+    writes the chunk whole: no two tasks write one chunk."""
+    owners: dict[int, list[int]] = {}
     for j, lo in enumerate(range(0, len(first), REFERENCE_CHUNK)):
-        rows = [int(r) for r in first[lo : lo + REFERENCE_CHUNK]]
-        owners.setdefault(rows[0] // batch_size, {})[j] = rows
+        owners.setdefault(int(first[lo]) // batch_size, []).append(j)
     return owners
 
 
@@ -777,11 +836,17 @@ def run_sweep(
     """
     spec, config = load_sweep(spec)
     batch_size = check("batch_size", batch_size, Count)
-    cases = expand(spec, config_hash(config), FORMAT_VERSION)
-    with single_threaded():  # small dense eigenproblems: BLAS threads only contend
-        channels, n_lines, n_over_limit = _preflight(config, cases, spec)
+    # the cases, a slice at a time: nothing here grows with the sweep but its conditions
+    table = CaseTable(spec, config_hash(config), FORMAT_VERSION)
+    models: dict[int, object] = {}  # the labels' models, by planet count
+
+    def labelled(rows) -> pd.DataFrame:
         # the labels: coordinates of signals.zarr and, passed through, columns of the fragments
-        cases = pd.concat([cases, case_labels(config, cases)], axis=1)
+        with single_threaded():
+            return _labelled(table, config, rows, models)
+
+    with single_threaded():  # small dense eigenproblems: BLAS threads only contend
+        channels, n_lines, n_over_limit = _preflight(config, table, spec)
     url = catalog or str(Path("catalog") / spec.name)
     store = CatalogStore(url)
     if is_local(url) and Path(store.root).exists() and not Path(store.root).is_dir():
@@ -791,7 +856,7 @@ def run_sweep(
         config.model_dump_json(),
         spec.signal.model_dump(mode="json"),
         channels,
-        len(cases),
+        len(table),
         batch_size,
         n_lines,
         len(config.forcing[0].normal_a) if config.forcing else 5,
@@ -799,98 +864,104 @@ def run_sweep(
         seed=spec.seed,
     )
     _check_batch_memory(plan, spec)
-    conditions = _conditions(cases)
-    manifest = _manifest(spec, config, plan, cases, "running")
+    manifest = _manifest(spec, config, plan, table, "running")
     lock = CatalogLock(store)
     lock.acquire()
     beating = lock.beating()  # a task longer than the lock's staleness keeps it
     beating.__enter__()
     try:
-        resume = _check_existing(store, manifest, overwrite, cases["case_id"].tolist())
+        resume = _check_existing(store, manifest, overwrite, table.case_ids)
         if resume:
             _remove_leftovers(store)
         else:
             # manifest first: whatever a kill leaves from here on is recognisably this sweep's
             store.write_json(MANIFEST, {**manifest, "status": CREATING})
             _clear(store)
-            _initialise(store, spec, config, plan, cases, conditions, manifest)
+            _initialise(store, spec, config, plan, table, manifest, labelled)
             store.write_json(MANIFEST, manifest)
 
         n_batches = manifest["n_batches"]
         committed = _committed(store)
         written: set[int] = set()  # batches this run committed
         pending = [b for b in range(n_batches) if b not in committed]
-        owner = _reference_owners(cases, batch_size)
+        first = table.condition_rows
+        owner = _reference_owners(first, batch_size)
 
-        report = SweepReport(url, len(cases), n_batches, len(pending))
+        report = SweepReport(url, len(table), n_batches, len(pending))
         disk_full = None  # (batch, OSError) of the first batch that found the disk full
         bar = Progress(sum(plan.bounds(b)[1] - plan.bounds(b)[0] for b in pending), progress)
         t0 = time.perf_counter()
         if pending:
-            client, cluster = _client(workers, scheduler)
-            if cluster is not None and progress:
-                sys.stderr.write(dashboard_line(client.dashboard_link) + "\n")
-            try:
-                from dask.distributed import as_completed
+            # Dask keeps its last messages per connection and stimuli per worker for debugging
+            # (1,000 of each by default), and each holds a whole task (the plan and a batch's
+            # rows, ~30 KB): the client and every worker grew by ~50 MB over the first
+            # thousands of batches; workers take the client's config when they start (imported
+            # first: distributed's defaults load on import)
+            from dask.distributed import as_completed
 
-                limit = max_in_flight or 2 * max(1, len(client.scheduler_info()["workers"]))
-                queue = list(pending)
-                futures = as_completed()
-                batch_of = {}
-                in_flight = {}
+            with dask.config.set({"distributed.admin.low-level-log-length": DASK_LOG_LENGTH}):
+                client, cluster = _client(workers, scheduler)
+                if cluster is not None and progress:
+                    sys.stderr.write(dashboard_line(client.dashboard_link) + "\n")
+                try:
+                    limit = max_in_flight or 2 * max(1, len(client.scheduler_info()["workers"]))
+                    queue = list(pending)
+                    futures = as_completed()
+                    batch_of = {}
+                    in_flight = {}
 
-                def submit(b):
-                    start, stop = plan.bounds(b)
-                    # a task that dies with its worker is rerun elsewhere by the scheduler; one that
-                    # raises (an I/O error) is retried once, then reported
-                    f = client.submit(
-                        run_batch,
-                        plan,
-                        b,
-                        cases.iloc[start:stop].to_dict("records"),  # rows made per task
-                        {j: cases.iloc[rows].to_dict("records")
-                         for j, rows in owner.get(b, {}).items()},
-                        key=f"batch-{b}-{plan.url}",
-                        pure=False,
-                        retries=1,
-                    )
-                    batch_of[f.key] = b
-                    in_flight[f.key] = f
-                    futures.add(f)
-
-                for _ in range(min(limit, len(queue))):
-                    submit(queue.pop(0))
-                for future in futures:
-                    b = batch_of.pop(future.key)
-                    in_flight.pop(future.key, None)
-                    try:
-                        result = future.result()
-                    except Exception as err:  # noqa: BLE001 - reported per batch, the sweep goes on
-                        if _disk_full(err):
-                            # every later batch would fail the same way: stop at the first one
-                            disk_full = (b, err)
-                            queue.clear()
-                            client.cancel(list(in_flight.values()))
-                            break
-                        report.batch_errors.append((b, f"{err.__class__.__name__}: {err}"))
+                    def submit(b):
                         start, stop = plan.bounds(b)
-                        bar.update(stop - start)
-                    else:
-                        written.add(b)
-                        report.n_ok += result["n_ok"]
-                        report.n_failed += result["n_failed"]
-                        room = MAX_REPORTED_FAILURES - len(report.failures)
-                        report.failures += result["failures"][: max(room, 0)]
-                        bar.update(result["n_ok"] + result["n_failed"])
-                    future.release()
-                    lock.heartbeat()
-                    if queue:
+                        # a task that dies with its worker is rerun elsewhere by the scheduler; one that
+                        # raises (an I/O error) is retried once, then reported
+                        f = client.submit(
+                            run_batch,
+                            plan,
+                            b,
+                            labelled(np.arange(start, stop)).to_dict("records"),  # rows per task
+                            {j: labelled(first[j * REFERENCE_CHUNK:(j + 1) * REFERENCE_CHUNK])
+                             .to_dict("records") for j in owner.get(b, [])},
+                            key=f"batch-{b}-{plan.url}",
+                            pure=False,
+                            retries=1,
+                        )
+                        batch_of[f.key] = b
+                        in_flight[f.key] = f
+                        futures.add(f)
+
+                    for _ in range(min(limit, len(queue))):
                         submit(queue.pop(0))
-            finally:
-                bar.close()
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+                    for future in futures:
+                        b = batch_of.pop(future.key)
+                        in_flight.pop(future.key, None)
+                        try:
+                            result = future.result()
+                        except Exception as err:  # noqa: BLE001 - reported per batch, the sweep goes on
+                            if _disk_full(err):
+                                # every later batch would fail the same way: stop at the first one
+                                disk_full = (b, err)
+                                queue.clear()
+                                client.cancel(list(in_flight.values()))
+                                break
+                            report.batch_errors.append((b, f"{err.__class__.__name__}: {err}"))
+                            start, stop = plan.bounds(b)
+                            bar.update(stop - start)
+                        else:
+                            written.add(b)
+                            report.n_ok += result["n_ok"]
+                            report.n_failed += result["n_failed"]
+                            room = MAX_REPORTED_FAILURES - len(report.failures)
+                            report.failures += result["failures"][: max(room, 0)]
+                            bar.update(result["n_ok"] + result["n_failed"])
+                        future.release()
+                        lock.heartbeat()
+                        if queue:
+                            submit(queue.pop(0))
+                finally:
+                    bar.close()
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
         report.seconds = time.perf_counter() - t0
         # re-check the commits: a marker removed under the sweep (by another process, whatever
         # the lock) means that batch is not in the catalog, and the run must not report success

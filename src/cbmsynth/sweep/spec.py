@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import itertools
 import json
 import os
 import re
@@ -95,6 +94,7 @@ __all__ = [
     "parse_spec",
     "spec_hash",
     "expand",
+    "CaseTable",
     "case_from_row",
     "case_from_values",
     "model_key_columns",
@@ -760,19 +760,81 @@ def _digest(text: str) -> bytes:
 
 
 # ---------------------------------------------------------------------------------- sampling
-def _grid_points(grid: GridSpec) -> list[tuple]:
-    return list(
-        itertools.product(
-            grid.input_speed_rpm,
-            grid.input_torque_nm,
-            grid.n_planets,
-            grid.wear_severity,
-            grid.speed_fluctuation_pct,
-            grid.torque_fluctuation_pct,
-            (None,) if grid.unit_ids is None else grid.unit_ids,
-            (None,) if grid.faults is None else grid.faults,
-        )
-    )
+#: the point axes in the table's sort order (the replicate, within a point, comes last)
+_SORT_AXES = ("n_planets", "unit", "input_speed_rpm", "input_torque_nm", "speed_fluctuation_pct",
+              "torque_fluctuation_pct", "wear_severity", "faults")
+_FLOAT_AXES = ("input_speed_rpm", "input_torque_nm", "wear_severity", *PROFILE_AXES)
+
+
+class _GridPoints:
+    """The points of a grid, in the table's order, computed from their index: the grid is the
+    product of its sorted axes (each strictly increasing: the values are distinct) in
+    :data:`_SORT_AXES` order, so point ``p``'s values are its mixed-radix digits. Nothing per
+    point is held."""
+
+    def __init__(self, grid: GridSpec):
+        self.axes = {
+            "n_planets": np.sort(np.asarray(grid.n_planets, dtype=np.int64)),
+            "unit": None if grid.unit_ids is None else np.sort(np.asarray(grid.unit_ids, np.int64)),
+            **{a: np.sort(np.asarray([_f(v) for v in getattr(grid, a)], dtype=np.float64))
+               for a in _FLOAT_AXES},
+            "faults": None if grid.faults is None else np.asarray(sorted(grid.faults), dtype=object),
+        }
+        self.shape = tuple(1 if self.axes[a] is None else len(self.axes[a]) for a in _SORT_AXES)
+        self.n = int(np.prod(self.shape))
+
+    def take(self, p: np.ndarray) -> dict:
+        digits = np.unravel_index(np.asarray(p, dtype=np.int64), self.shape)
+        return {a: None if self.axes[a] is None else self.axes[a][d]
+                for a, d in zip(_SORT_AXES, digits, strict=True)}
+
+    def values(self, axis: str) -> np.ndarray | None:
+        """Every distinct value of an axis (None: the design lacks the axis), sorted."""
+        return self.axes[axis]
+
+    def count_above(self, axis: str, limit: float) -> int:
+        """How many points have ``axis`` above ``limit``."""
+        i = _SORT_AXES.index(axis)
+        return int((self.axes[axis] > limit).sum()) * (self.n // self.shape[i])
+
+    def condition_points(self) -> np.ndarray:
+        """Each operating condition's first point, ascending (conditions in the order of their
+        first case): unit, wear and fault digits 0, the condition's digits in C order."""
+        shape = tuple(n if a in CONDITION_COLUMNS else 1 for a, n in zip(_SORT_AXES, self.shape,
+                                                                          strict=True))
+        digits = np.unravel_index(np.arange(int(np.prod(shape))), shape)
+        return np.ravel_multi_index(digits, self.shape)
+
+
+class _RandomPoints:
+    """The sampled points of a random design, drawn once and held sorted in the table's order:
+    numeric arrays (about 60 bytes a point) and, with a faults axis, one fault text each."""
+
+    def __init__(self, rnd: RandomSpec, seed: int):
+        values = _random_values(rnd, seed)
+        keys = [values[a] for a in reversed(_SORT_AXES) if values[a] is not None]
+        if values["faults"] is not None:  # rank of each text: its place in the sorted texts
+            keys[0] = np.unique(values["faults"], return_inverse=True)[1]
+        order = np.lexsort(keys)
+        self.arrays = {a: None if v is None else v[order] for a, v in values.items()}
+        self.n = len(order)
+        key = np.stack([k[order] for k in keys], axis=1)
+        same = (key[1:] == key[:-1]).all(axis=1)  # sorted: a repeated point is next to its twin
+        self.duplicate = int(np.flatnonzero(same)[0]) + 1 if same.any() else None
+
+    def take(self, p: np.ndarray) -> dict:
+        return {a: None if v is None else v[p] for a, v in self.arrays.items()}
+
+    def values(self, axis: str) -> np.ndarray | None:
+        v = self.arrays[axis]
+        return None if v is None else np.unique(v)
+
+    def count_above(self, axis: str, limit: float) -> int:
+        return int((self.arrays[axis] > limit).sum())
+
+    def condition_points(self) -> np.ndarray:
+        key = np.stack([self.arrays[a].astype(np.float64) for a in CONDITION_COLUMNS], axis=1)
+        return np.sort(np.unique(key, axis=0, return_index=True)[1])
 
 
 def _unit_samples(rng: np.random.Generator, n: int, d: int, method: str) -> np.ndarray:
@@ -785,7 +847,9 @@ def _unit_samples(rng: np.random.Generator, n: int, d: int, method: str) -> np.n
     return u
 
 
-def _random_points(rnd: RandomSpec, seed: int) -> list[tuple]:
+def _random_values(rnd: RandomSpec, seed: int) -> dict:
+    """The design's draws, axis by axis (:data:`_SORT_AXES`; ``unit`` and ``faults`` None when
+    the design lacks them), in draw order."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED]))
     # axes: speed, torque, wear (continuous) and the planet choice (stratified too for LHS, so
     # the choices come out as balanced as n allows)
@@ -795,7 +859,8 @@ def _random_points(rnd: RandomSpec, seed: int) -> list[tuple]:
         low, high = getattr(rnd, axis)
         values[axis] = np.minimum(low + (high - low) * u[:, j], high)
     k = len(rnd.n_planets)
-    planets = np.asarray(rnd.n_planets)[np.minimum((u[:, 3] * k).astype(int), k - 1)]
+    values["n_planets"] = np.asarray(rnd.n_planets, dtype=np.int64)[
+        np.minimum((u[:, 3] * k).astype(int), k - 1)]
     # the profile axes from a stream of their own (the draws above are those of every spec
     # written before these axes existed)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _PROFILE_STREAM]))
@@ -803,37 +868,28 @@ def _random_points(rnd: RandomSpec, seed: int) -> list[tuple]:
     for j, axis in enumerate(PROFILE_AXES):
         low, high = getattr(rnd, axis)
         values[axis] = np.minimum(low + (high - low) * u[:, j], high)
-    units = [None] * rnd.n
+    values["unit"] = values["faults"] = None
     if rnd.units is not None:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _UNIT_STREAM]))
         u = _unit_samples(rng, rnd.n, 1, rnd.method)[:, 0]
-        units = np.minimum((u * rnd.units).astype(int), rnd.units - 1).tolist()
-    faults = [None] * rnd.n
+        values["unit"] = np.minimum((u * rnd.units).astype(np.int64), rnd.units - 1)
     if rnd.faults is not None:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _FAULT_STREAM]))
         u = _unit_samples(rng, rnd.n, 2, rnd.method)
         k = len(rnd.faults)
         pick = np.minimum((u[:, 0] * k).astype(int), k - 1)
-        faults = [_draw_fault(rnd.faults[j], float(v)) for j, v in zip(pick, u[:, 1], strict=True)]
+        values["faults"] = np.asarray(
+            [_draw_fault(rnd.faults[j], float(v)) for j, v in zip(pick, u[:, 1], strict=True)],
+            dtype=object)
     if rnd.healthy_fraction > 0:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _HEALTHY_STREAM]))
-        for i in rng.permutation(rnd.n)[: int(round(rnd.n * rnd.healthy_fraction))]:
-            values["wear_severity"][i] = 0.0
-            if rnd.faults is not None:
-                faults[i] = NO_FAULT
-    return list(
-        zip(
-            values["input_speed_rpm"],
-            values["input_torque_nm"],
-            planets,
-            values["wear_severity"],
-            values["speed_fluctuation_pct"],
-            values["torque_fluctuation_pct"],
-            units,
-            faults,
-            strict=True,
-        )
-    )
+        healthy = rng.permutation(rnd.n)[: int(round(rnd.n * rnd.healthy_fraction))]
+        values["wear_severity"][healthy] = 0.0
+        if rnd.faults is not None:
+            values["faults"][healthy] = NO_FAULT
+    for axis in _FLOAT_AXES:
+        values[axis] = values[axis] + 0.0  # -0.0 is 0.0, as _f writes it
+    return values
 
 
 # --------------------------------------------------------------------------------- expansion
@@ -841,8 +897,142 @@ def _signal_json(spec: SweepSpec) -> dict:
     return spec.signal.model_dump(mode="json")
 
 
+class CaseTable:
+    """The table of a spec's cases (:func:`expand`'s), computed a slice at a time.
+
+    The rows are the points in the table's sort order, each ``replicates`` times: row ``i`` is
+    replicate ``i % replicates`` of point ``i // replicates``. A grid's points are computed from
+    their index and a random design's are held as sorted arrays, so the table itself holds
+    nothing per case: the sweep engine asks for one batch of rows at a time, and a sweep of a
+    million cases starts with the memory of one of a thousand.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    model_hash : str
+        Hash of the transmission config / model version; part of every ``case_id``.
+    format_version : int
+        Catalog format version; part of every ``case_id``.
+
+    Raises
+    ------
+    InputError
+        If ``model_hash`` is empty or ``format_version`` is not a non-negative integer; if the
+        design gives one case twice.
+    """
+
+    def __init__(self, spec: SweepSpec, model_hash: str, format_version: int):
+        if not isinstance(model_hash, str) or not model_hash:
+            raise InputError("model_hash", "expected a non-empty string", model_hash)
+        if (
+            isinstance(format_version, bool)
+            or not isinstance(format_version, int | np.integer)
+            or format_version < 0
+        ):
+            raise InputError("format_version", "expected a non-negative integer", format_version)
+        design = spec.design
+        self.replicates = int(design.replicates)
+        if isinstance(design, GridSpec):
+            self.points = _GridPoints(design)
+        else:
+            self.points = _RandomPoints(design, spec.seed)
+        self.n_cases = self.points.n * self.replicates
+        first = self.points.take(np.zeros(1, dtype=np.int64))
+        # the keys of every point of the design (unit and faults only when it has those axes,
+        # so a design without them keeps the ids it always had)
+        self._keys = tuple(_point_keys(first))
+        self._templates = _hash_templates(spec, self._keys, model_hash, int(format_version))
+        self._at_condition = [self._keys.index(k) for k in CONDITION_COLUMNS]
+        duplicate = getattr(self.points, "duplicate", None)
+        if duplicate is not None:  # a design that samples one case twice
+            dup = self.frame(np.asarray([duplicate * self.replicates]))["case_id"].iloc[0]
+            raise InputError(
+                "spec", "the design gives the same case twice; widen a range or lower n", dup
+            )
+
+    def __len__(self) -> int:
+        return self.n_cases
+
+    def rows(self, start: int, stop: int) -> pd.DataFrame:
+        """Rows ``start:stop`` (clipped to the table), indexed by row number."""
+        start, stop = max(0, start), min(stop, self.n_cases)
+        return self.frame(np.arange(start, max(start, stop), dtype=np.int64))
+
+    def case_ids(self, start: int, stop: int) -> list[str]:
+        """The ``case_id`` of rows ``start:stop`` (clipped to the table)."""
+        return self.rows(start, stop)["case_id"].tolist()
+
+    @functools.cached_property
+    def condition_rows(self) -> np.ndarray:
+        """Each operating condition's first row, ascending: conditions are indexed in the order
+        of their first case. int64, shape (n_conditions,)."""
+        return self.points.condition_points().astype(np.int64) * self.replicates
+
+    def frame(self, rows: np.ndarray) -> pd.DataFrame:
+        """The table's rows ``rows`` (row numbers, int array), columns :data:`CASE_COLUMNS`,
+        indexed by row number."""
+        rows = np.asarray(rows, dtype=np.int64)
+        p, replicate = np.divmod(rows, self.replicates)
+        values = self.points.take(p)
+        columns = {k: values[k].tolist() for k in self._keys}
+        t = self._templates
+        case_ids, seeds, point_ids, condition_ids = [], [], [], []
+        last = None
+        for i in range(len(rows)):
+            if p[i] != last:  # a point's ids, once for its replicates
+                last = p[i]
+                encoded = [_json_scalar(columns[k][i]) for k in self._keys]
+                point_id = _digest(t["point"].format(encoded)).hex()[:_ID_CHARS]
+                condition_id = _digest(
+                    t["condition"].format([encoded[j] for j in self._at_condition])
+                ).hex()[:_ID_CHARS]
+            r = str(int(replicate[i]))
+            seed = int.from_bytes(_digest(t["seed"].format(encoded + [r]))[:8], "big") >> (
+                64 - _SEED_BITS)
+            case_ids.append(_digest(t["case"].format(encoded + [r, str(seed)])).hex()[:_ID_CHARS])
+            seeds.append(seed)
+            point_ids.append(point_id)
+            condition_ids.append(condition_id)
+        n = len(rows)
+        obj = lambda values: np.asarray(values, dtype=object)  # noqa: E731
+        df = pd.DataFrame(
+            {
+                "case_id": obj(case_ids),
+                "unit_id": (np.full(n, NOMINAL_UNIT, np.int64) if values["unit"] is None
+                            else values["unit"].astype(np.int64)),
+                **{a: values[a].astype(np.float64) for a in CASE_COLUMNS[2:6]},
+                "n_planets": values["n_planets"].astype(np.int64),
+                "wear_severity": values["wear_severity"].astype(np.float64),
+                "faults": obj([NO_FAULT] * n) if values["faults"] is None
+                else values["faults"].astype(object),
+                "replicate": replicate.astype(np.int64),
+                "seed": np.asarray(seeds, dtype=np.int64),
+                "point_id": obj(point_ids),
+                "condition_id": obj(condition_ids),
+            },
+            columns=list(CASE_COLUMNS),
+        ).astype({c: object for c in _TEXT_COLUMNS})  # pandas would infer its string dtype
+        if n and rows[-1] - rows[0] == n - 1:
+            df.index = pd.RangeIndex(int(rows[0]), int(rows[-1]) + 1)
+        else:
+            df.index = pd.Index(rows)
+        return df
+
+
+_TEXT_COLUMNS = ("case_id", "faults", "point_id", "condition_id")
+
+
+def _point_keys(values: dict) -> list[str]:
+    """The keys of a point's canonical dict (:func:`_point`'s), given one point's values."""
+    point = _point(*(None if values[a] is None else values[a][0] for a in (
+        "input_speed_rpm", "input_torque_nm", "n_planets", "wear_severity",
+        "speed_fluctuation_pct", "torque_fluctuation_pct", "unit", "faults")))
+    return list(point)
+
+
 def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFrame:
-    """One row per case of the spec, with content-hash ids and derived seeds.
+    """One row per case of the spec, with content-hash ids and derived seeds: the whole
+    :class:`CaseTable` at once.
 
     Parameters
     ----------
@@ -877,106 +1067,16 @@ def expand(spec: SweepSpec, model_hash: str, format_version: int) -> pd.DataFram
 
         Rows are sorted by ``n_planets``, ``unit_id``, ``input_speed_rpm``, ``input_torque_nm``,
         ``speed_fluctuation_pct``, ``torque_fluctuation_pct``, ``wear_severity``, ``faults``,
-        ``replicate``
-        (then ``case_id``), so the engine's model-key groups
-        (:data:`model_key_columns`) are contiguous and the table does not depend on the order
-        values were listed in. The same spec gives the identical table.
+        ``replicate``, so the engine's model-key groups (:data:`model_key_columns`) are
+        contiguous and the table does not depend on the order values were listed in. The same
+        spec gives the identical table.
 
     Raises
     ------
     InputError
-        If ``model_hash`` is empty or ``format_version`` is not a non-negative integer.
+        As :class:`CaseTable`.
     """
-    if not isinstance(model_hash, str) or not model_hash:
-        raise InputError("model_hash", "expected a non-empty string", model_hash)
-    if (
-        isinstance(format_version, bool)
-        or not isinstance(format_version, int | np.integer)
-        or format_version < 0
-    ):
-        raise InputError("format_version", "expected a non-negative integer", format_version)
-    format_version = int(format_version)
-
-    design = spec.design
-    if isinstance(design, GridSpec):
-        points = _grid_points(design)
-    else:
-        points = _random_points(design, spec.seed)
-    rows = []
-    templates = None
-    for values in points:
-        point = _point(*values)
-        if templates is None:  # every point of a design has the same keys
-            keys = tuple(point)
-            templates = _hash_templates(spec, keys, model_hash, format_version)
-            at_condition = [keys.index(k) for k in CONDITION_COLUMNS]
-        encoded = [_json_scalar(point[k]) for k in keys]
-        point_id = _digest(templates["point"].format(encoded)).hex()[:_ID_CHARS]
-        condition_id = _digest(
-            templates["condition"].format([encoded[i] for i in at_condition])).hex()[:_ID_CHARS]
-        for replicate in range(design.replicates):
-            digest = _digest(templates["seed"].format(encoded + [str(replicate)]))
-            seed = int.from_bytes(digest[:8], "big") >> (64 - _SEED_BITS)
-            case_id = _digest(
-                templates["case"].format(encoded + [str(replicate), str(seed)])
-            ).hex()[:_ID_CHARS]
-            rows.append(
-                (
-                    case_id,
-                    point.get("unit", NOMINAL_UNIT),
-                    point["input_speed_rpm"],
-                    point["input_torque_nm"],
-                    point["speed_fluctuation_pct"],
-                    point["torque_fluctuation_pct"],
-                    point["n_planets"],
-                    point["wear_severity"],
-                    point.get("faults", NO_FAULT),
-                    replicate,
-                    seed,
-                    point_id,
-                    condition_id,
-                )
-            )
-
-    df = pd.DataFrame.from_records(rows, columns=list(CASE_COLUMNS))
-    df = df.astype(
-        {
-            "case_id": object,
-            "unit_id": "int64",
-            "input_speed_rpm": "float64",
-            "input_torque_nm": "float64",
-            "speed_fluctuation_pct": "float64",
-            "torque_fluctuation_pct": "float64",
-            "n_planets": "int64",
-            "wear_severity": "float64",
-            "faults": object,
-            "replicate": "int64",
-            "seed": "int64",
-            "point_id": object,
-            "condition_id": object,
-        }
-    )
-    df = df.sort_values(
-        [
-            "n_planets",
-            "unit_id",
-            "input_speed_rpm",
-            "input_torque_nm",
-            "speed_fluctuation_pct",
-            "torque_fluctuation_pct",
-            "wear_severity",
-            "faults",
-            "replicate",
-            "case_id",
-        ],
-        kind="stable",
-    ).reset_index(drop=True)
-    if df["case_id"].duplicated().any():  # a design that samples one case twice
-        dup = df.loc[df["case_id"].duplicated(), "case_id"].iloc[0]
-        raise InputError(
-            "spec", "the design gives the same case twice; widen a range or lower n", dup
-        )
-    return df
+    return CaseTable(spec, model_hash, format_version).rows(0, spec.n_cases)
 
 
 def case_from_row(row, spec: SweepSpec) -> Case:
