@@ -11,7 +11,7 @@ table and writes ``bench/results.json``. The suite measures whatever ``src/`` ho
     sweep / io_floor       run_sweep on a 2-worker LocalCluster vs writing the same bytes
     scaling                1 worker vs 2
     scheduler              the sweep on a cluster started apart (--scheduler) vs the embedded one
-    memory                 peak RSS of client and workers for 2,000 and 20,000 cases
+    memory                 peak RSS of client and workers, 20,000 vs 200,000 cases (as many batches)
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ TARGETS = {
     "generate_random_speed": 100.0,
     "sweep_over_floor": 2.0,
     "scaling": 1.7,
-    "memory": 1.2,
+    "memory": 1.1,
     "dask_overhead": 0.05,
     "scheduler": 1.2,
 }
@@ -267,7 +267,8 @@ def table(res: dict) -> list[tuple]:
         ):
             rows.append(
                 (
-                    f"memory peak {who} ({int(n2):,} vs {int(n1):,} cases, {m['duration_s']:g} s)",
+                    f"memory peak {who} ({int(n2):,} vs {int(n1):,} cases, {m['batches']:,} "
+                    f"batches of {m['duration_s']:g} s)",
                     f"{p2[key]:.0f} MiB",
                     f"{p1[key]:.0f} MiB",
                     f"x{ratio:.2f}",
@@ -376,7 +377,7 @@ def main(argv=None) -> None:
             rounds=1 if q else 3)) or {})
     if "memory" in parts:
         res["memory"] = step("memory", lambda: memory.bench_memory(
-            sizes=(200, 2000) if q else (2000, 20000)))
+            sizes=(2000, 20000) if q else (20000, 200000)))
     res = {k: v for k, v in res.items() if v is not None}
     res["errors"] = errors
 

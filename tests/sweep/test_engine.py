@@ -591,3 +591,34 @@ def test_reference_chunks_have_one_owner_each_and_cover_every_condition():
     for b, per_batch in owners.items():  # the batch of the chunk's first condition's first case
         for j in per_batch:
             assert first[j * REFERENCE_CHUNK] // batch == b
+
+
+def test_coordinates_written_a_chunk_at_a_time_hold_the_whole_table(two_workers, tmp_path,
+                                                                    monkeypatch):
+    """The client writes the case and condition coordinates and the conditions table a chunk
+    (COORD_CHUNK) at a time, so its memory does not grow with the sweep: in chunks of 3, the
+    16 cases and 4 conditions of the small sweep read back exactly as in one chunk, and the
+    signals and fragments are byte-identical."""
+    import xarray as xr
+
+    from cbmsynth.catalog.store import CONDITIONS
+    from cbmsynth.sweep import engine
+
+    monkeypatch.setattr(engine, "COORD_CHUNK", 3)
+    path = tmp_path / "small"
+    run_sweep(str(SPEC), catalog=str(path), workers=1, batch_size=BATCH, progress=False)
+    whole = two_workers[0]
+    for group, dim, n in (("signals.zarr", "case", 16), ("references.zarr", "condition", 4)):
+        a = xr.open_zarr(str(whole / group), consolidated=True)
+        b = xr.open_zarr(str(path / group), consolidated=True)
+        names = [c for c in a.coords if a[c].dims == (dim,)]
+        assert "case" in names or "condition" in names
+        assert len(names) > 5
+        for name in names:
+            assert zarr.open_array(str(path / group / name), mode="r").chunks == (3,)
+            np.testing.assert_array_equal(b[name].values, a[name].values)
+        assert a.sizes[dim] == b.sizes[dim] == n
+    assert pq.ParquetFile(path / CONDITIONS).metadata.num_row_groups == 2
+    assert pq.read_table(path / CONDITIONS).equals(pq.read_table(whole / CONDITIONS))
+    for sub in ("cases", "commits", "signals.zarr/acceleration/c", "signals.zarr/tachometer/c"):
+        assert tree_digest(path / sub) == tree_digest(whole / sub)

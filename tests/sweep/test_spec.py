@@ -17,6 +17,7 @@ from cbmsynth.sweep import builtin
 from cbmsynth.sweep.spec import (
     CASE_COLUMNS,
     PROFILE_AXES,
+    CaseTable,
     ProfileSpec,
     SweepSpec,
     case_from_row,
@@ -918,3 +919,85 @@ def test_the_hash_templates_write_the_canonical_json():
         values["faults"] = str(values["faults"])
         text = template.format([_json_scalar(values[k]) for k in keys])
         assert text == _canonical({**constants, **values})
+
+
+# ------------------------------------------------------------------- the table, slice by slice
+TABLE_SPECS = {
+    "grid with units and faults": lambda: grid_spec(
+        units=[4, 1], faults=["none", "chip:gear:tooth=20:fraction=0.3"], replicates=3),
+    "grid with fluctuations": lambda: grid_spec(speed_fluctuation_pct=[0.5, 0.0],
+                                                torque_fluctuation_pct=[0.0, 2.0]),
+    "random with units, faults and healthy points": lambda: random_spec(
+        n=120, units=3, replicates=2, healthy_fraction=0.25,
+        faults=["none", "crack:pinion:tooth=3:depth=0.2..2mm"]),
+    "random at one speed": lambda: random_spec(n=60, input_speed_rpm=[6060, 6060],
+                                               n_planets=[4], input_torque_nm=[300, 300]),
+    # every point ties on every axis but its fault: the drawn texts order the table
+    "random faults at one operating point": lambda: random_spec(
+        n=50, input_speed_rpm=[6060, 6060], n_planets=[4], input_torque_nm=[300, 300],
+        wear_severity=[0, 0], units=2,
+        faults=["crack:pinion:tooth=3:depth=0.2..2mm", "chip:gear:tooth=20:fraction=0.1..0.5"]),
+}
+
+
+@pytest.mark.parametrize("name", TABLE_SPECS)
+def test_the_case_table_gives_the_expanded_table_slice_by_slice(name):
+    """Any slice or any rows of a CaseTable are those rows of the whole table, which is sorted
+    by its documented keys; each condition's first row is where drop_duplicates finds it."""
+    spec = TABLE_SPECS[name]()
+    full = expand(spec, MH, FV)
+    table = CaseTable(spec, MH, FV)
+    assert len(table) == len(full) == spec.n_cases
+    keys = ["n_planets", "unit_id", "input_speed_rpm", "input_torque_nm", "speed_fluctuation_pct",
+            "torque_fluctuation_pct", "wear_severity", "faults", "replicate"]
+    pd.testing.assert_frame_equal(full.sort_values(keys, kind="stable"), full)
+    rng = np.random.default_rng(3)
+    for start in [0, len(full) - 5, *rng.integers(0, len(full), 4)]:
+        pd.testing.assert_frame_equal(table.rows(start, start + 7), full.iloc[start:start + 7])
+    rows = np.sort(rng.choice(len(full), 9, replace=False))
+    pd.testing.assert_frame_equal(table.frame(rows), full.iloc[rows])
+    assert table.case_ids(5, 9) == full["case_id"].iloc[5:9].tolist()
+    first = full.drop_duplicates("condition_id").index.to_numpy()
+    np.testing.assert_array_equal(table.condition_rows, first)
+    if name.startswith("random at one") or name.endswith("one operating point"):
+        assert len(first) == 1  # one condition: the other axes vary
+
+
+def test_a_million_case_table_holds_nothing_per_case():
+    """A grid's table computes its rows from their index: a million cases (the most one catalog
+    holds) cost no memory until a slice is asked for (the expanded table took ~1.8 KiB a case)."""
+    import tracemalloc
+
+    spec = grid_spec(replicates=41_666)  # 24 points: 999,984 cases
+    tracemalloc.start()
+    try:
+        table = CaseTable(spec, MH, FV)
+        last = table.rows(len(table) - 16, len(table))
+        conditions = table.condition_rows
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(table) == 999_984 and len(last) == 16 and len(conditions) == 8
+    assert last["replicate"].tolist() == list(range(41_650, 41_666))
+    assert peak < 2**20, peak
+
+
+def test_a_table_of_a_million_points_holds_only_its_conditions():
+    """A grid of a million points (a thousand speeds by a thousand torques) holds one row number
+    per operating condition: 8 MB, not the ~2 GB the expanded table took."""
+    import tracemalloc
+
+    spec = grid_spec(input_speed_rpm=list(np.linspace(4000.0, 7000.0, 1000)),
+                     input_torque_nm=list(np.linspace(100.0, 400.0, 1000)),
+                     n_planets=[4], wear_severity=[0.0], replicates=1)
+    tracemalloc.start()
+    try:
+        table = CaseTable(spec, MH, FV)
+        conditions = table.condition_rows
+        rows = table.rows(500_000, 500_016)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(table) == len(conditions) == 1_000_000
+    assert rows["input_speed_rpm"].nunique() == 1 and rows["input_torque_nm"].is_monotonic_increasing
+    assert peak < 3 * conditions.nbytes, peak

@@ -61,7 +61,15 @@ from ..signals.faults import NO_FAULT, SIZE_UNITS, canonical_faults, parse_fault
 from ..signals.sensors import select_channels
 from ..signals.severity import fault_labels
 from ..signals.simulate import Simulator
-from .spec import CONDITION_COLUMNS, CaseTable, SweepSpec, load_spec, spec_file, spec_hash
+from .spec import (
+    CONDITION_COLUMNS,
+    CaseTable,
+    SweepSpec,
+    fault_checks,
+    load_spec,
+    spec_file,
+    spec_hash,
+)
 from .worker import SweepPlan, run_batch
 
 DEFAULT_BATCH_SIZE = 16
@@ -158,9 +166,7 @@ def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ..
     channels, n_lines = None, 0
     limit = min((f.max_wear_severity for f in config.forcing), default=np.inf)
     # each distinct fault set once (a random design draws a new size for nearly every case)
-    texts = table.points.values("faults")
-    fault_sets = ({} if texts is None else
-                  {text: canonical_faults(parse_faults(text)) for text in texts})
+    fault_sets = {text: canonical_faults(parse_faults(text)) for text in fault_checks(spec.design)}
     speeds = table.points.values("input_speed_rpm")
     for planets in table.points.values("n_planets"):
         model = build_model(config, n_planets=int(planets) if config.planetary else None)
@@ -194,7 +200,8 @@ def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ..
 def _conditions(table: CaseTable, start: int, stop: int) -> pd.DataFrame:
     """Conditions ``start:stop`` of the conditions table (in the order of their first case)."""
     stop = min(stop, len(table.condition_rows))
-    cond = table.frame(table.condition_rows[start:stop])[["condition_id", *CONDITION_COLUMNS]]
+    cond = table.frame(table.condition_rows[start:stop], cases=False)[
+        ["condition_id", *CONDITION_COLUMNS]]
     cond = cond.reset_index(drop=True)
     cond.insert(1, "index", np.arange(start, stop, dtype=np.int64))
     return cond

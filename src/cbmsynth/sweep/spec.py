@@ -95,6 +95,7 @@ __all__ = [
     "spec_hash",
     "expand",
     "CaseTable",
+    "fault_checks",
     "case_from_row",
     "case_from_values",
     "model_key_columns",
@@ -800,32 +801,51 @@ class _GridPoints:
     def condition_points(self) -> np.ndarray:
         """Each operating condition's first point, ascending (conditions in the order of their
         first case): unit, wear and fault digits 0, the condition's digits in C order."""
-        shape = tuple(n if a in CONDITION_COLUMNS else 1 for a, n in zip(_SORT_AXES, self.shape,
-                                                                          strict=True))
-        digits = np.unravel_index(np.arange(int(np.prod(shape))), shape)
-        return np.ravel_multi_index(digits, self.shape)
+        strides = np.cumprod((*self.shape[1:], 1)[::-1])[::-1]  # of the point index, C order
+        first = np.zeros(1, dtype=np.int64)
+        for axis, n, stride in zip(_SORT_AXES, self.shape, strides, strict=True):
+            if axis in CONDITION_COLUMNS:
+                first = (first[:, None] + stride * np.arange(n, dtype=np.int64)).ravel()
+        return first
 
 
 class _RandomPoints:
-    """The sampled points of a random design, drawn once and held sorted in the table's order:
-    numeric arrays (about 60 bytes a point) and, with a faults axis, one fault text each."""
+    """The sampled points of a random design, drawn once and held sorted in the table's order as
+    arrays: about 70 bytes a point. A drawn fault set is held as its choice and its draw, and
+    written out only for the rows asked for."""
 
     def __init__(self, rnd: RandomSpec, seed: int):
         values = _random_values(rnd, seed)
-        keys = [values[a] for a in reversed(_SORT_AXES) if values[a] is not None]
-        if values["faults"] is not None:  # rank of each text: its place in the sorted texts
-            keys[0] = np.unique(values["faults"], return_inverse=True)[1]
-        order = np.lexsort(keys)
+        self.choices = rnd.faults
+        numeric = [values[a] for a in reversed(_SORT_AXES[:-1]) if values[a] is not None]
+        order = np.lexsort(numeric)
+        rank = np.zeros(rnd.n, dtype=np.int64)
+        if rnd.faults is not None:
+            # the fault text orders only points that tie on every other axis (a continuous axis
+            # rarely does): their texts are written out and ranked, the others keep rank 0
+            tied = order[_ties(np.stack([v[order] for v in numeric], axis=1))]
+            texts = _fault_texts(rnd.faults, values["fault_choice"][tied], values["fault_draw"][tied])
+            if len(tied):
+                rank[tied] = np.unique(texts, return_inverse=True)[1]
+            order = np.lexsort([rank, *numeric])
         self.arrays = {a: None if v is None else v[order] for a, v in values.items()}
         self.n = len(order)
-        key = np.stack([k[order] for k in keys], axis=1)
+        key = np.stack([k[order] for k in [rank, *numeric]], axis=1)
         same = (key[1:] == key[:-1]).all(axis=1)  # sorted: a repeated point is next to its twin
         self.duplicate = int(np.flatnonzero(same)[0]) + 1 if same.any() else None
 
     def take(self, p: np.ndarray) -> dict:
-        return {a: None if v is None else v[p] for a, v in self.arrays.items()}
+        out = {a: None if v is None else v[p] for a, v in self.arrays.items()
+               if a not in ("fault_choice", "fault_draw")}
+        out["faults"] = None
+        if self.choices is not None:
+            out["faults"] = _fault_texts(self.choices, self.arrays["fault_choice"][p],
+                                         self.arrays["fault_draw"][p])
+        return out
 
     def values(self, axis: str) -> np.ndarray | None:
+        if axis == "faults":
+            raise ValueError("a random design's fault sets are drawn: see fault_checks")
         v = self.arrays[axis]
         return None if v is None else np.unique(v)
 
@@ -835,6 +855,33 @@ class _RandomPoints:
     def condition_points(self) -> np.ndarray:
         key = np.stack([self.arrays[a].astype(np.float64) for a in CONDITION_COLUMNS], axis=1)
         return np.sort(np.unique(key, axis=0, return_index=True)[1])
+
+
+def _ties(key: np.ndarray) -> np.ndarray:
+    """Which rows of a sorted (n, d) key equal a neighbour. bool, shape (n,)."""
+    same = (key[1:] == key[:-1]).all(axis=1)
+    tie = np.zeros(len(key), dtype=bool)
+    tie[1:] |= same
+    tie[:-1] |= same
+    return tie
+
+
+def _fault_texts(choices: tuple[str, ...], choice: np.ndarray, draw: np.ndarray) -> np.ndarray:
+    """The fault sets of drawn points: choice ``choice`` (-1: made healthy) at draw ``draw`` of
+    its size range. object array of str."""
+    return np.asarray([NO_FAULT if k < 0 else _draw_fault(choices[k], u)
+                       for k, u in zip(choice.tolist(), draw.tolist(), strict=True)], dtype=object)
+
+
+def fault_checks(design: GridSpec | RandomSpec) -> tuple[str, ...]:
+    """The fault sets that a check of a design against the model must cover: every set of a
+    grid; each choice of a random design at both ends of its size range (a size between two that
+    the model carries is carried too: the limits are a largest crack, spall or chip)."""
+    if design.faults is None:
+        return ()
+    if isinstance(design, GridSpec):
+        return design.faults
+    return tuple(dict.fromkeys(_draw_fault(c, u) for c in design.faults for u in (0.0, 1.0)))
 
 
 def _unit_samples(rng: np.random.Generator, n: int, d: int, method: str) -> np.ndarray:
@@ -848,8 +895,10 @@ def _unit_samples(rng: np.random.Generator, n: int, d: int, method: str) -> np.n
 
 
 def _random_values(rnd: RandomSpec, seed: int) -> dict:
-    """The design's draws, axis by axis (:data:`_SORT_AXES`; ``unit`` and ``faults`` None when
-    the design lacks them), in draw order."""
+    """The design's draws, in draw order: the numeric axes of :data:`_SORT_AXES`, and
+    ``fault_choice`` (the index of the choice, -1 for a point made healthy) and ``fault_draw``
+    (where in its size range, in [0, 1)) for the faults; ``unit`` and the two fault arrays None
+    when the design lacks the axis."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED]))
     # axes: speed, torque, wear (continuous) and the planet choice (stratified too for LHS, so
     # the choices come out as balanced as n allows)
@@ -868,7 +917,7 @@ def _random_values(rnd: RandomSpec, seed: int) -> dict:
     for j, axis in enumerate(PROFILE_AXES):
         low, high = getattr(rnd, axis)
         values[axis] = np.minimum(low + (high - low) * u[:, j], high)
-    values["unit"] = values["faults"] = None
+    values["unit"] = values["fault_choice"] = values["fault_draw"] = None
     if rnd.units is not None:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _UNIT_STREAM]))
         u = _unit_samples(rng, rnd.n, 1, rnd.method)[:, 0]
@@ -877,16 +926,14 @@ def _random_values(rnd: RandomSpec, seed: int) -> dict:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _FAULT_STREAM]))
         u = _unit_samples(rng, rnd.n, 2, rnd.method)
         k = len(rnd.faults)
-        pick = np.minimum((u[:, 0] * k).astype(int), k - 1)
-        values["faults"] = np.asarray(
-            [_draw_fault(rnd.faults[j], float(v)) for j, v in zip(pick, u[:, 1], strict=True)],
-            dtype=object)
+        values["fault_choice"] = np.minimum((u[:, 0] * k).astype(np.int64), k - 1)
+        values["fault_draw"] = u[:, 1]
     if rnd.healthy_fraction > 0:
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED, _HEALTHY_STREAM]))
         healthy = rng.permutation(rnd.n)[: int(round(rnd.n * rnd.healthy_fraction))]
         values["wear_severity"][healthy] = 0.0
         if rnd.faults is not None:
-            values["faults"][healthy] = NO_FAULT
+            values["fault_choice"][healthy] = -1  # no local fault
     for axis in _FLOAT_AXES:
         values[axis] = values[axis] + 0.0  # -0.0 is 0.0, as _f writes it
     return values
@@ -968,9 +1015,10 @@ class CaseTable:
         of their first case. int64, shape (n_conditions,)."""
         return self.points.condition_points().astype(np.int64) * self.replicates
 
-    def frame(self, rows: np.ndarray) -> pd.DataFrame:
+    def frame(self, rows: np.ndarray, cases: bool = True) -> pd.DataFrame:
         """The table's rows ``rows`` (row numbers, int array), columns :data:`CASE_COLUMNS`,
-        indexed by row number."""
+        indexed by row number; without ``cases``, a point's columns only (no ``case_id``,
+        ``replicate`` or ``seed``: the hashes of each case are most of the cost)."""
         rows = np.asarray(rows, dtype=np.int64)
         p, replicate = np.divmod(rows, self.replicates)
         values = self.points.take(p)
@@ -986,32 +1034,35 @@ class CaseTable:
                 condition_id = _digest(
                     t["condition"].format([encoded[j] for j in self._at_condition])
                 ).hex()[:_ID_CHARS]
+            point_ids.append(point_id)
+            condition_ids.append(condition_id)
+            if not cases:
+                continue
             r = str(int(replicate[i]))
             seed = int.from_bytes(_digest(t["seed"].format(encoded + [r]))[:8], "big") >> (
                 64 - _SEED_BITS)
             case_ids.append(_digest(t["case"].format(encoded + [r, str(seed)])).hex()[:_ID_CHARS])
             seeds.append(seed)
-            point_ids.append(point_id)
-            condition_ids.append(condition_id)
         n = len(rows)
-        obj = lambda values: np.asarray(values, dtype=object)  # noqa: E731
-        df = pd.DataFrame(
-            {
-                "case_id": obj(case_ids),
-                "unit_id": (np.full(n, NOMINAL_UNIT, np.int64) if values["unit"] is None
-                            else values["unit"].astype(np.int64)),
-                **{a: values[a].astype(np.float64) for a in CASE_COLUMNS[2:6]},
-                "n_planets": values["n_planets"].astype(np.int64),
-                "wear_severity": values["wear_severity"].astype(np.float64),
-                "faults": obj([NO_FAULT] * n) if values["faults"] is None
-                else values["faults"].astype(object),
-                "replicate": replicate.astype(np.int64),
-                "seed": np.asarray(seeds, dtype=np.int64),
-                "point_id": obj(point_ids),
-                "condition_id": obj(condition_ids),
-            },
-            columns=list(CASE_COLUMNS),
-        ).astype({c: object for c in _TEXT_COLUMNS})  # pandas would infer its string dtype
+        data = {
+            "case_id": case_ids,
+            "unit_id": (np.full(n, NOMINAL_UNIT, np.int64) if values["unit"] is None
+                        else values["unit"].astype(np.int64)),
+            **{a: values[a].astype(np.float64) for a in CASE_COLUMNS[2:6]},
+            "n_planets": values["n_planets"].astype(np.int64),
+            "wear_severity": values["wear_severity"].astype(np.float64),
+            "faults": [NO_FAULT] * n if values["faults"] is None else values["faults"],
+            "replicate": replicate.astype(np.int64),
+            "seed": np.asarray(seeds, dtype=np.int64),
+            "point_id": point_ids,
+            "condition_id": condition_ids,
+        }
+        if not cases:
+            for name in ("case_id", "replicate", "seed"):
+                del data[name]
+        # object columns of str, as the catalog has always held them (pandas would infer its
+        # string dtype)
+        df = pd.DataFrame(data).astype({c: object for c in _TEXT_COLUMNS if c in data})
         if n and rows[-1] - rows[0] == n - 1:
             df.index = pd.RangeIndex(int(rows[0]), int(rows[-1]) + 1)
         else:
