@@ -9,6 +9,7 @@ counts. Re-running a sweep on its catalog completes only the batches without a c
 
 from __future__ import annotations
 
+import collections
 import errno
 import hashlib
 import importlib.util
@@ -912,7 +913,7 @@ def run_sweep(
                     sys.stderr.write(dashboard_line(client.dashboard_link) + "\n")
                 try:
                     limit = max_in_flight or 2 * max(1, len(client.scheduler_info()["workers"]))
-                    queue = list(pending)
+                    queue = collections.deque(pending)
                     futures = as_completed()
                     batch_of = {}
                     in_flight = {}
@@ -937,7 +938,7 @@ def run_sweep(
                         futures.add(f)
 
                     for _ in range(min(limit, len(queue))):
-                        submit(queue.pop(0))
+                        submit(queue.popleft())
                     for future in futures:
                         b = batch_of.pop(future.key)
                         in_flight.pop(future.key, None)
@@ -963,7 +964,7 @@ def run_sweep(
                         future.release()
                         lock.heartbeat()
                         if queue:
-                            submit(queue.pop(0))
+                            submit(queue.popleft())
                 finally:
                     bar.close()
                     client.close()

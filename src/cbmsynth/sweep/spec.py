@@ -823,15 +823,14 @@ class _RandomPoints:
         if rnd.faults is not None:
             # the fault text orders only points that tie on every other axis (a continuous axis
             # rarely does): their texts are written out and ranked, the others keep rank 0
-            tied = order[_ties(np.stack([v[order] for v in numeric], axis=1))]
+            tied = order[_ties([v[order] for v in numeric])]
             texts = _fault_texts(rnd.faults, values["fault_choice"][tied], values["fault_draw"][tied])
             if len(tied):
                 rank[tied] = np.unique(texts, return_inverse=True)[1]
             order = np.lexsort([rank, *numeric])
         self.arrays = {a: None if v is None else v[order] for a, v in values.items()}
         self.n = len(order)
-        key = np.stack([k[order] for k in [rank, *numeric]], axis=1)
-        same = (key[1:] == key[:-1]).all(axis=1)  # sorted: a repeated point is next to its twin
+        same = _same_as_previous([k[order] for k in [rank, *numeric]])  # twins are neighbours
         self.duplicate = int(np.flatnonzero(same)[0]) + 1 if same.any() else None
 
     def take(self, p: np.ndarray) -> dict:
@@ -853,14 +852,26 @@ class _RandomPoints:
         return int((self.arrays[axis] > limit).sum())
 
     def condition_points(self) -> np.ndarray:
-        key = np.stack([self.arrays[a].astype(np.float64) for a in CONDITION_COLUMNS], axis=1)
-        return np.sort(np.unique(key, axis=0, return_index=True)[1])
+        columns = [self.arrays[a] for a in CONDITION_COLUMNS]
+        order = np.lexsort(columns[::-1])  # stable: each run of equal conditions starts with its
+        first = np.ones(self.n, dtype=bool)  # first point
+        first[1:] = ~_same_as_previous([c[order] for c in columns])
+        return np.sort(order[first])
 
 
-def _ties(key: np.ndarray) -> np.ndarray:
-    """Which rows of a sorted (n, d) key equal a neighbour. bool, shape (n,)."""
-    same = (key[1:] == key[:-1]).all(axis=1)
-    tie = np.zeros(len(key), dtype=bool)
+def _same_as_previous(columns: list[np.ndarray]) -> np.ndarray:
+    """Whether each row of sorted columns (each shape (n,)) equals the row before it, rows 1 to
+    n - 1, column by column (no (n, d) copy). bool, shape (n - 1,)."""
+    same = np.ones(max(len(columns[0]) - 1, 0), dtype=bool)
+    for c in columns:
+        same &= c[1:] == c[:-1]
+    return same
+
+
+def _ties(columns: list[np.ndarray]) -> np.ndarray:
+    """Which rows of sorted columns equal a neighbour. bool, shape (n,)."""
+    same = _same_as_previous(columns)
+    tie = np.zeros(len(columns[0]), dtype=bool)
     tie[1:] |= same
     tie[:-1] |= same
     return tie
