@@ -161,10 +161,10 @@ _Planets = Count
 _Count = Count
 _UnitId = Annotated[int, Field(ge=0, le=MAX_SEED, strict=True)]
 _Pct = Annotated[float, Field(ge=0, lt=100, allow_inf_nan=False, strict=True)]
-#: cases in one sweep. The client expands, checks and labels every case before the first batch:
-#: ~8.5 s and ~1.8 KiB per 100,000 / 1 case on 2 cores (``sweeps/large.toml`` scaled to 300,000
-#: and 1,000,000 cases: 24 s and 0.85 GiB, 88 s and 2.1 GiB), so ten million would wait ~15 min
-#: and need ~18 GiB before any case ran
+#: cases in one sweep. The client holds no row of the case table (:class:`CaseTable`), but it
+#: writes every case's coordinates (two hashes and the labels of each) before the first batch:
+#: a million cases start in 25 s (a grid) to 85 s (``sweeps/large.toml``'s random design with
+#: faults) on 2 cores, so ten million would wait 4 to 15 min before any case ran
 MAX_CASES = 1_000_000
 
 _DEFAULTS = Case()  # the single value of an axis a spec leaves out
@@ -577,8 +577,8 @@ class SweepSpec(_Frozen):
         if self.n_cases > MAX_CASES:
             raise ValueError(
                 f"the design has {self.n_cases:,} cases, more than the {MAX_CASES:,} one catalog "
-                "holds (the client expands and checks every case before the first batch: about "
-                "90 s and 2 GiB per million); split it into several sweeps"
+                "holds (the client writes every case's coordinates before the first batch: 25 to "
+                "85 s per million on 2 cores); split it into several sweeps"
             )
         return self
 
@@ -885,9 +885,19 @@ def _fault_texts(choices: tuple[str, ...], choice: np.ndarray, draw: np.ndarray)
 
 
 def fault_checks(design: GridSpec | RandomSpec) -> tuple[str, ...]:
-    """The fault sets that a check of a design against the model must cover: every set of a
-    grid; each choice of a random design at both ends of its size range (a size between two that
-    the model carries is carried too: the limits are a largest crack, spall or chip)."""
+    """The fault sets that a check of a design against the model must cover.
+
+    Parameters
+    ----------
+    design : GridSpec or RandomSpec
+
+    Returns
+    -------
+    tuple of str
+        Every set of a grid; each choice of a random design at both ends of its size range (a
+        size between two that the model carries is carried too: the limits are a largest crack,
+        spall or chip). Empty without a faults axis.
+    """
     if design.faults is None:
         return ()
     if isinstance(design, GridSpec):
@@ -1012,12 +1022,33 @@ class CaseTable:
         return self.n_cases
 
     def rows(self, start: int, stop: int) -> pd.DataFrame:
-        """Rows ``start:stop`` (clipped to the table), indexed by row number."""
+        """Rows ``start:stop`` of the table.
+
+        Parameters
+        ----------
+        start, stop : int
+            Row numbers, clipped to the table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns :data:`CASE_COLUMNS`, indexed by row number.
+        """
         start, stop = max(0, start), min(stop, self.n_cases)
         return self.frame(np.arange(start, max(start, stop), dtype=np.int64))
 
     def case_ids(self, start: int, stop: int) -> list[str]:
-        """The ``case_id`` of rows ``start:stop`` (clipped to the table)."""
+        """The ``case_id`` of rows ``start:stop``.
+
+        Parameters
+        ----------
+        start, stop : int
+            Row numbers, clipped to the table.
+
+        Returns
+        -------
+        list of str
+        """
         return self.rows(start, stop)["case_id"].tolist()
 
     @functools.cached_property
@@ -1027,9 +1058,21 @@ class CaseTable:
         return self.points.condition_points().astype(np.int64) * self.replicates
 
     def frame(self, rows: np.ndarray, cases: bool = True) -> pd.DataFrame:
-        """The table's rows ``rows`` (row numbers, int array), columns :data:`CASE_COLUMNS`,
-        indexed by row number; without ``cases``, a point's columns only (no ``case_id``,
-        ``replicate`` or ``seed``: the hashes of each case are most of the cost)."""
+        """Any rows of the table.
+
+        Parameters
+        ----------
+        rows : array_like of int
+            Row numbers, shape (k,).
+        cases : bool
+            False: a point's columns only (no ``case_id``, ``replicate`` or ``seed``: the hashes
+            of each case are most of the cost).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns :data:`CASE_COLUMNS`, indexed by row number.
+        """
         rows = np.asarray(rows, dtype=np.int64)
         p, replicate = np.divmod(rows, self.replicates)
         values = self.points.take(p)
