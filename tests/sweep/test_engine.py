@@ -598,15 +598,30 @@ def test_coordinates_written_a_chunk_at_a_time_hold_the_whole_table(two_workers,
     """The client writes the case and condition coordinates and the conditions table a chunk
     (COORD_CHUNK) at a time, so its memory does not grow with the sweep: in chunks of 3, the
     16 cases and 4 conditions of the small sweep read back exactly as in one chunk, and the
-    signals and fragments are byte-identical."""
+    signals and fragments are byte-identical. The cluster keeps DASK_LOG_LENGTH debugging
+    messages, not Dask's 1,000 (each holds a whole task)."""
+    import dask
     import xarray as xr
 
     from cbmsynth.catalog.store import CONDITIONS
     from cbmsynth.sweep import engine
 
     monkeypatch.setattr(engine, "COORD_CHUNK", 3)
+    # Dask's debugging logs keep whole tasks: the sweep's client, scheduler and workers keep 50
+    logs = {}
+    start = engine._client
+
+    def client(workers, scheduler):
+        c, cluster = start(workers, scheduler)
+        key = "distributed.admin.low-level-log-length"
+        logs["client"] = dask.config.get(key)
+        logs["workers"] = set(c.run(lambda: dask.config.get(key)).values())
+        return c, cluster
+
+    monkeypatch.setattr(engine, "_client", client)
     path = tmp_path / "small"
     run_sweep(str(SPEC), catalog=str(path), workers=1, batch_size=BATCH, progress=False)
+    assert logs == {"client": engine.DASK_LOG_LENGTH, "workers": {engine.DASK_LOG_LENGTH}}
     whole = two_workers[0]
     for group, dim, n in (("signals.zarr", "case", 16), ("references.zarr", "condition", 4)):
         a = xr.open_zarr(str(whole / group), consolidated=True)

@@ -166,7 +166,7 @@ def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ..
     more pulses than fs resolves at the highest speed, would fail every case)."""
     channels, n_lines = None, 0
     limit = min((f.max_wear_severity for f in config.forcing), default=np.inf)
-    # each distinct fault set once (a random design draws a new size for nearly every case)
+    # the sets the design can give: a random design's choices at both ends of their ranges
     fault_sets = {text: canonical_faults(parse_faults(text)) for text in fault_checks(spec.design)}
     speeds = table.points.values("input_speed_rpm")
     for planets in table.points.values("n_planets"):

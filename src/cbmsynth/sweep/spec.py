@@ -40,7 +40,8 @@ local fault): in ``[grid]`` a list of sets, in ``[random]`` a list of choices, e
 (``"crack:pinion:tooth=3:depth=0.2..2mm"``). The ``faults`` column holds each case's canonical set.
 Without the axis every case has none, and every id is the one it had before the axis existed.
 
-:func:`expand` turns a spec into one row per case. Every id and seed in that table is a hash of
+:func:`expand` turns a spec into one row per case; :class:`CaseTable` gives any slice of those
+rows without holding the others (what the sweep engine uses). Every id and seed in that table is a hash of
 the case's own canonical parameters, never of its row position, so growing a grid, reordering its
 values or resuming a sweep keeps the ids and seeds of the cases that were already there.
 """
@@ -843,9 +844,7 @@ class _RandomPoints:
         return out
 
     def values(self, axis: str) -> np.ndarray | None:
-        if axis == "faults":
-            raise ValueError("a random design's fault sets are drawn: see fault_checks")
-        v = self.arrays[axis]
+        v = self.arrays[axis]  # the numeric axes (the fault sets are drawn: fault_checks)
         return None if v is None else np.unique(v)
 
     def count_above(self, axis: str, limit: float) -> int:
