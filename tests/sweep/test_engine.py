@@ -604,6 +604,7 @@ def test_coordinates_written_a_chunk_at_a_time_hold_the_whole_table(two_workers,
     import xarray as xr
 
     from cbmsynth.catalog.store import CONDITIONS
+    from cbmsynth.catalog.verify import verify
     from cbmsynth.sweep import engine
 
     monkeypatch.setattr(engine, "COORD_CHUNK", 3)
@@ -637,3 +638,5 @@ def test_coordinates_written_a_chunk_at_a_time_hold_the_whole_table(two_workers,
     assert pq.read_table(path / CONDITIONS).equals(pq.read_table(whole / CONDITIONS))
     for sub in ("cases", "commits", "signals.zarr/acceleration/c", "signals.zarr/tachometer/c"):
         assert tree_digest(path / sub) == tree_digest(whole / sub)
+    report = verify(str(path))  # every chunk of every coordinate is read and checked
+    assert report.ok, report.problems

@@ -41,9 +41,10 @@ local fault): in ``[grid]`` a list of sets, in ``[random]`` a list of choices, e
 Without the axis every case has none, and every id is the one it had before the axis existed.
 
 :func:`expand` turns a spec into one row per case; :class:`CaseTable` gives any slice of those
-rows without holding the others (what the sweep engine uses). Every id and seed in that table is a hash of
-the case's own canonical parameters, never of its row position, so growing a grid, reordering its
-values or resuming a sweep keeps the ids and seeds of the cases that were already there.
+rows without holding the others (what the sweep engine uses). Every id and seed in that table is a
+hash of the case's own canonical parameters, never of its row position, so growing a grid,
+reordering its values or resuming a sweep keeps the ids and seeds of the cases that were already
+there.
 """
 
 from __future__ import annotations
@@ -852,8 +853,9 @@ class _RandomPoints:
 
     def condition_points(self) -> np.ndarray:
         columns = [self.arrays[a] for a in CONDITION_COLUMNS]
-        order = np.lexsort(columns[::-1])  # stable: each run of equal conditions starts with its
-        first = np.ones(self.n, dtype=bool)  # first point
+        # a stable sort: each run of equal conditions starts with the condition's first point
+        order = np.lexsort(columns[::-1])
+        first = np.ones(self.n, dtype=bool)
         first[1:] = ~_same_as_previous([c[order] for c in columns])
         return np.sort(order[first])
 
@@ -970,8 +972,9 @@ class CaseTable:
     The rows are the points in the table's sort order, each ``replicates`` times: row ``i`` is
     replicate ``i % replicates`` of point ``i // replicates``. A grid's points are computed from
     their index and a random design's are held as sorted arrays, so the table itself holds
-    nothing per case: the sweep engine asks for one batch of rows at a time, and a sweep of a
-    million cases starts with the memory of one of a thousand.
+    nothing per case: the sweep engine asks for one batch of rows at a time, and a grid of a
+    million cases starts with the memory of one of a thousand (a random design holds about 70
+    bytes a point).
 
     Parameters
     ----------
