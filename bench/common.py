@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import dataclasses
 import statistics
 import time
 from pathlib import Path
 
+import numpy as np
+
 import cbmsynth
 from cbmsynth.catalog.store import FORMAT_VERSION
-from cbmsynth.sweep import engine
-from cbmsynth.sweep.engine import DEFAULT_BATCH_SIZE, _preflight, config_hash
-from cbmsynth.sweep.spec import expand, parse_spec
-from cbmsynth.sweep.worker import SweepPlan
+from cbmsynth.sweep.engine import DEFAULT_BATCH_SIZE, _labelled, _preflight, config_hash, sweep_plan
+from cbmsynth.sweep.spec import CaseTable, parse_spec
 
 MODEL = "oh58c"
 #: default measurement settings of the suite: the 3 shaft channels (issue 10's benchmark; the
@@ -99,23 +98,15 @@ def write_spec(path: Path, data: dict) -> Path:
 
 
 def plan_and_rows(data: dict, batch_size: int = DEFAULT_BATCH_SIZE, url: str = "/nonexistent"):
-    """What the engine hands its tasks for a spec: the SweepPlan and the expanded rows (dicts).
+    """What the engine hands its tasks for a spec: the SweepPlan and the labelled rows (dicts).
 
-    Uses the engine's own preflight (channels, line count); fields are passed by name so that a
-    SweepPlan growing new defaulted fields keeps working."""
+    Built by the engine's own pre-flight, labels and plan, so the bench runs what a sweep runs."""
     spec = parse_spec(data)
     config = cbmsynth.load_config(spec.model)
-    cases = expand(spec, config_hash(config), FORMAT_VERSION)
-    pre = _preflight(config, cases, spec)
-    labelled = getattr(engine, "case_labels", None)  # the labels the client adds (format >= 5)
-    if labelled is not None:
-        cases = cases.join(labelled(config, cases))
-    known = {"url": url, "config_json": config.model_dump_json(),
-             "signal": spec.signal.model_dump(mode="json"), "channels": pre[0],
-             "n_cases": len(cases), "batch_size": batch_size, "n_lines": pre[1],
-             "profile": spec.profile.model_dump(mode="json"), "seed": spec.seed}
-    names = {f.name for f in dataclasses.fields(SweepPlan)}
-    plan = SweepPlan(**{k: v for k, v in known.items() if k in names})
+    table = CaseTable(spec, config_hash(config), FORMAT_VERSION)
+    channels, n_lines, _ = _preflight(config, table, spec)
+    cases = _labelled(table, config, np.arange(len(table)), {})
+    plan = sweep_plan(spec, config, url, channels, len(table), batch_size, n_lines)
     return plan, cases.to_dict("records"), config
 
 

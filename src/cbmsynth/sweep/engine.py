@@ -198,6 +198,24 @@ def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ..
     return channels, n_lines, n_over
 
 
+def sweep_plan(spec: SweepSpec, config, url: str, channels: tuple[str, ...], n_cases: int,
+               batch_size: int, n_lines: int) -> SweepPlan:
+    """The :class:`SweepPlan` every task of a sweep gets (``channels`` and ``n_lines`` from the
+    pre-flight)."""
+    return SweepPlan(
+        url,
+        config.model_dump_json(),
+        spec.signal.model_dump(mode="json"),
+        channels,
+        n_cases,
+        batch_size,
+        n_lines,
+        len(config.forcing[0].normal_a) if config.forcing else 5,
+        profile=spec.profile.model_dump(mode="json"),
+        seed=spec.seed,
+    )
+
+
 def _conditions(table: CaseTable, start: int, stop: int) -> pd.DataFrame:
     """Conditions ``start:stop`` of the conditions table (in the order of their first case)."""
     stop = min(stop, len(table.condition_rows))
@@ -859,18 +877,8 @@ def run_sweep(
     store = CatalogStore(url)
     if is_local(url) and Path(store.root).exists() and not Path(store.root).is_dir():
         raise InputError("catalog", "is a file, not a folder", url)
-    plan = SweepPlan(
-        url if not is_local(url) else store.root,
-        config.model_dump_json(),
-        spec.signal.model_dump(mode="json"),
-        channels,
-        len(table),
-        batch_size,
-        n_lines,
-        len(config.forcing[0].normal_a) if config.forcing else 5,
-        profile=spec.profile.model_dump(mode="json"),
-        seed=spec.seed,
-    )
+    plan = sweep_plan(spec, config, url if not is_local(url) else store.root, channels,
+                      len(table), batch_size, n_lines)
     _check_batch_memory(plan, spec)
     manifest = _manifest(spec, config, plan, table, "running")
     lock = CatalogLock(store)
