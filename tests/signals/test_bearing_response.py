@@ -23,7 +23,8 @@ from cbmsynth.signals.bearing_response import (
 )
 from cbmsynth.signals.case import Case, SignalSettings
 from cbmsynth.signals.planetary_forcing import mean_mesh_load, stage_meshes
-from cbmsynth.signals.simulate import NODE_TOLERANCE, Simulator
+from cbmsynth.signals.simulate import Simulator
+from cbmsynth.signals.speed_lattice import NODE_TOLERANCE
 from cbmsynth.signals.tooth_fault import mesh_normal_load
 
 FS = 25600.0

@@ -29,6 +29,7 @@ from cbmsynth.signals.monitoring import (
     gear_setup,
     gear_side_record,
     healthy_fe2_reference,
+    twin_fe2_reference,
 )
 from cbmsynth.signals.simulate import TIME_TOLERANCE, Simulator
 from helpers import SHAFT_CHANNELS
@@ -329,6 +330,32 @@ def test_closed_form_twin_reference_equals_the_resampled_twin(sim, profile):
 def full_sim(model4, one_blas_thread):
     """Every source and channel: the spiral bevel, the planetary meshes, shaft and casing channels."""
     return Simulator(model4)
+
+
+@pytest.mark.parametrize(
+    ("profile", "unit"),
+    [(JITTER, None), ({"torque_fluctuation_pct": 5.0}, 3)],
+    ids=["jitter", "torque-ripple-unit"],
+)
+def test_closed_form_twin_reference_holds_with_the_planetary_stage_and_units(full_sim, profile,
+                                                                             unit):
+    """With the planetary stage's carrier orders beside every pinion order and a unit's
+    hunting-tooth comb, many lines share each bin of the record: their complex spectra add, each
+    with its own phase at the first pulse. Every channel, shaft, casing and ring sensor, within
+    TIME_TOLERANCE of its own largest band line (measured <= 2e-6; taking one line per bin left
+    the bevel mesh harmonics out of B and C, and dropping the lines' phases put the ring sensor's
+    third harmonic 9 % off)."""
+    case = Case.from_dict({"profile": profile, "seed": 5, "wear_severity": 0.5, "unit": unit,
+                           "input_speed_rpm": 5400.0})
+    _, y, setup = _tracked(full_sim, case)
+    wave, _ = full_sim.tachometers(case)
+    pulses = pulse_times(wave[0].astype(float), FS)
+    got = healthy_fe2_reference(full_sim, case, setup, pulses, *y.shape[-2:])
+    want = twin_fe2_reference(full_sim, case, setup, pulses, *y.shape[-2:])
+    np.testing.assert_array_equal(got.bins, want.bins)
+    scale = want.amplitude.max(axis=-1, keepdims=True)
+    assert np.all(np.abs(got.amplitude - want.amplitude) <= TIME_TOLERANCE * scale), (
+        (np.abs(got.amplitude - want.amplitude) / scale).max(axis=-1))
 
 
 def _comb_gain(weights, o):

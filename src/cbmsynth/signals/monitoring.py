@@ -293,11 +293,16 @@ def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
     angle domain line ``l`` is ``Re B_l(theta) exp(2 pi i o_l theta)`` (``o_l`` an order of the
     monitored shaft, ``B_l`` slowly varying), so its Hann spectrum at bin ``c_l + d``, ``c_l`` the
     bin nearest ``o_l R``, is ``(2 / M) |sum_m w_m B_l(theta_m) exp(2 pi i (o_l R - c_l - d) m /
-    M)|``, one FFT of the windowed envelope (times the fractional-bin phase for lines at orders of
-    other shafts, the planetary stage's)
-    sampled at ``M = ENVELOPE_POINTS_PER_REV R`` uniform angles (exact while the envelope and the
-    offsets stay below ``M / 2`` cycles per record; the other lines and the negative-frequency
-    images, 19 orders and more away, are left out: their Hann leakage is below 1e-9).
+    M)|``, one FFT of the windowed envelope sampled at ``M = ENVELOPE_POINTS_PER_REV R`` uniform
+    angles ``theta_m``, the envelope taken with the line's own phase relative to its bin,
+    ``rho_l phi(t_m) - 2 pi c_l m / M`` (the fractional-bin ramp of lines at other shafts' orders,
+    the line's phase at the first pulse, and the pulses' tracking error). Lines closer than
+    ``M / 2`` bins share bins, and their complex spectra add: the planetary stage's carrier orders
+    beside every pinion order, a gearbox unit's hunting-tooth comb. Exact while the envelope and
+    the offsets stay below ``M / 2`` cycles per record; farther lines and the negative-frequency
+    images are left out (their Hann leakage is below 1e-9). It equals the synthesised, resampled
+    twin (:func:`twin_fe2_reference`) to ~2e-6 of each channel's largest band line on every
+    channel, with the planetary stage and on gearbox units.
     ``times``: :func:`~cbmsynth.indicators.indicator_set.revolution_grid` at ``ENVELOPE_POINTS_PER_REV``
     per revolution, if the caller has it.
 
@@ -335,18 +340,25 @@ def healthy_fe2_reference(sim, case, setup: GearSetup, pulse_times, n_revs: int,
     o = orders / shaft_order
     m = times.size
     centre = np.rint(o * n_revs).astype(int)
-    frac = o * n_revs - centre
-    if np.any(np.abs(frac) > 1e-9):  # lines between the record's bins (other shafts' orders)
-        env = env * np.exp(2j * np.pi * np.outer(np.arange(m) / m, frac))[:, None, :]
+    # each line's phase at the grid's angles, relative to its bin's: rho phi(t_m) - 2 pi c m / M
+    # (the fractional-bin ramp of lines at other shafts' orders, each line's phase at the first
+    # pulse, which matters where lines share bins, and the tracking error of the pulses' angle)
+    phi = case.speed_history().angle(times)
+    rel = np.outer(phi, orders) - 2 * np.pi * np.outer(np.arange(m) / m, centre)
+    env = env * np.exp(1j * rel)[:, None, :]
     hann = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(m) / m)
     spec = np.fft.fft(hann[:, None, None] * env, axis=0) * (2.0 / m)  # offset d at index d % m
     n_bins = n_revs * points_per_rev // 2 + 1
-    amp = np.zeros(env.shape[1:2] + (n_bins,))
     offsets = np.arange(-(m // 2) + 1, m // 2)
-    for line, k0 in enumerate(centre):
-        k = k0 + offsets
-        ok = (k >= 0) & (k < n_bins) & (o[line] < points_per_rev / 2)
-        amp[:, k[ok]] = np.abs(spec[offsets[ok] % m, :, line]).T
+    k = centre[None, :] + offsets[:, None]  # (offsets, lines): the bin each offset lands on
+    ok = (k >= 0) & (k < n_bins) & (o < points_per_rev / 2)[None, :]
+    # the lines' complex spectra superpose (lines closer than M / 2 bins share bins: the
+    # planetary stage's carrier orders beside every pinion order, a unit's hunting-tooth comb)
+    vals = spec[offsets % m].transpose(1, 0, 2)[:, ok]  # (ch, kept)
+    amp = np.empty(env.shape[1:2] + (n_bins,))
+    for c in range(amp.shape[0]):
+        amp[c] = np.abs(np.bincount(k[ok], vals[c].real, n_bins)
+                        + 1j * np.bincount(k[ok], vals[c].imag, n_bins))
     return fe2_reference_from_spectrum(amp, setup, n_revs, points_per_rev)
 
 

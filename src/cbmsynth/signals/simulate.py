@@ -75,6 +75,7 @@ from .planetary_fault import check_planetary_fault, comb_denominator, planetary_
 from .planetary_forcing import planetary_forcing, stage_meshes
 from .profile import torque_gain
 from .sensors import select_channels
+from .speed_lattice import SpeedLattice, span_nodes
 from .synthesis import (
     STANDARD_GRAVITY,
     channel_noise,
@@ -102,10 +103,8 @@ from .unit import (
 #: :func:`~cbmsynth.solve.response.quasi_static_error`); the neglected second-order term is then
 #: ~1 % at most
 QUASI_STATIC_LIMIT = 0.1
-#: relative accuracy of the line amplitudes interpolated between speed nodes and between the
-#: coarse time grid's points (checked on every record), of each line's largest amplitude: far below
-#: the quasi-static approximation's own error and the 1e-3 asked of the response
-NODE_TOLERANCE = 1e-5
+#: input torque (N m) of the planetary loads' pattern (any: the loads scale with the torque)
+PATTERN_TORQUE_NM = 100.0
 #: the same for the amplitudes' linear interpolation in time between coarse-grid points (smooth
 #: errors at the grid rate: sidebands 1e-4 below a line at most)
 TIME_TOLERANCE = 1e-4
@@ -234,7 +233,8 @@ class Simulator:
         self._responses: dict = {}
         self._modal = None
         self._phasor_cache: dict[tuple, tuple] = {}
-        self._node_cache: dict[tuple, tuple] = {}
+        self._lattice = SpeedLattice()  # the lines' speed nodes, shared by every record
+        self._node_cache: dict[tuple, tuple] = {}  # a record's own nodes (its parts share them)
         self._units: dict[int, _UnitDynamics] = {}
         self._last_lines: tuple | None = None
         stages = model.stages
@@ -538,14 +538,10 @@ class Simulator:
             for r, o in zip(kept, orders[keep], strict=True)
         )
         self._refuse_fast(qs, history, rate)
-        key = (None, tuple(orders[keep]), w_lo, w_hi)
-        if key not in self._node_cache:  # shared by a case and its healthy twin
-            _bounded_put(
-                self._node_cache, key, _speed_nodes(_order_nodes(kept, orders[keep]), w_lo, w_hi), 4
-            )
+        nodes = self._lattice.nodes((None, tuple(orders[keep])),
+                                    _order_nodes(kept, orders[keep]), w_lo, w_hi)
         amplitude_at = self._mapped(
-            _sweep_envelope(self._node_cache[key], loads[keep], orders[keep], history),
-            orders[keep], history)
+            _sweep_envelope(nodes, loads[keep], orders[keep], history), orders[keep], history)
         return _Lines(orders, keep, history, grid, amplitude_at, qs, None)
 
     def _unit_lines(self, case: Case) -> _Lines:
@@ -835,11 +831,15 @@ class Simulator:
 
         # the response on speed nodes over the record's span, cubic between them (shared by a case
         # and its healthy twin and baseline: same unit, torque and span)
-        key = ("planetary", dyn.unit.unit_id, fs, tuple(orders_h), case.input_torque_nm, w_lo,
-               w_hi)
+        key = ("planetary", dyn.unit.unit_id, fs, tuple(orders_h))
         steady_rows = self._planetary_rows(case, dyn, keep_h) if history.constant else None
+        # the loads are the mean mesh load times a pattern the stage fixes (the meshes' phasing
+        # and ripple): its response on the speed lattice serves every record of the unit
+        pattern = None if history.constant else _path_weights(dyn, self._planetary_excitations(
+            case.model_copy(update={"input_torque_nm": PATTERN_TORQUE_NM})), keep_h)
         return self._through_response(response, weights, orders_h, gain, key,
-                                      (history, grid, w_lo, w_hi), outputs, q, step, steady_rows)
+                                      (history, grid, w_lo, w_hi), outputs, q, step, steady_rows,
+                                      pattern)
 
     def _planetary_faults(self, case: Case) -> _Lines | None:
         """The lines of the case's planetary tooth faults (the last case's kept), or None."""
@@ -906,8 +906,7 @@ class Simulator:
                 out[:, i, at_m] += lines * self.casing.ring_accelerance(f_m)[..., k]
             return out
 
-        key = ("planetary_faults", dyn.unit.unit_id, fs, format_faults(faults),
-               case.input_torque_nm, w_lo, w_hi)
+        key = ("planetary_faults", dyn.unit.unit_id, fs, format_faults(faults))
         span = (history, grid, w_lo, w_hi)
         steady_rows = None
         if history.constant:
@@ -937,14 +936,36 @@ class Simulator:
 
         return replace(lines, ring=ring)
 
+    def _sweep_nodes(self, response: SpeedGrid, weights, orders, key, w_lo, w_hi, pattern=None):
+        """The speed nodes (:func:`~cbmsynth.signals.speed_lattice.span_nodes`) of lines loading
+        the paths with ``weights`` (L, n_loads). Where the weights are each line's level times a
+        ``pattern`` fixed by ``key`` (the planetary meshes' loads: the mean mesh load times the
+        stage's phasing), the pattern's response comes from the shared speed lattice and is
+        scaled by the levels; otherwise the record's own nodes (kept for its other parts)."""
+        if pattern is not None:
+            line = np.arange(orders.size)
+            ref = np.abs(pattern).argmax(axis=1)
+            levels = weights[line, ref] / pattern[line, ref]
+            if np.allclose(weights, levels[:, None] * pattern, rtol=1e-12, atol=0.0):
+                nodes, step, w_first = self._lattice.nodes(
+                    key, lambda w: response.combined(pattern, orders, w, sweep=True), w_lo, w_hi)
+                return nodes * levels[None, None, :, None], step, w_first
+        own = (key, weights.tobytes(), w_lo, w_hi)
+        if own not in self._node_cache:
+            _bounded_put(self._node_cache, own, span_nodes(
+                lambda w: response.combined(weights, orders, w, sweep=True), w_lo, w_hi), 4)
+        return self._node_cache[own]
+
     def _through_response(self, response: SpeedGrid, weights, orders, gain, key, span, outputs,
-                          q, step, steady_rows=None) -> _Lines:
+                          q, step, steady_rows=None, pattern=None) -> _Lines:
         """A comb's lines through the unit's ``response``, on comb units ``q`` (lines,) of ``step``
         input orders: ``weights`` (L, n_loads) the loads' complex amplitudes on the load paths at
         input orders ``orders`` (L,), ``gain`` (rows, 1) the sensor gains, ``span`` the record's
         ``(history, grid, w_lo, w_hi)`` (:func:`_record_span`, rad/s), ``outputs(ext, speeds)``
         the rows (M, rows, L) at speeds (M,) rad/s -> (M, ch, lines), m/s^2. At constant speed
-        the rows are ``steady_rows`` (rows, L); else the sweep, on speed nodes cached at ``key``."""
+        the rows are ``steady_rows`` (rows, L); else the sweep, on speed nodes
+        (:meth:`_sweep_nodes`: shared on the lattice when ``weights`` are line levels times the
+        fixed ``pattern`` (L, n_loads) of ``key``)."""
         history, grid, w_lo, w_hi = span
         if history.constant:
             steady = outputs(steady_rows[None], np.array([history.w0]))[0]
@@ -959,10 +980,8 @@ class Simulator:
         qs = _quasi_static_bound(node.poles, orders, w_lo, w_hi, rate)
         self._refuse_fast(qs, history, rate)
         line_rate = 1j * orders[None, :, None]
-        if key not in self._node_cache:
-            _bounded_put(self._node_cache, key, _speed_nodes(
-                lambda w: response.combined(weights, orders, w, sweep=True), w_lo, w_hi), 4)
-        nodes, node_step, w_first = self._node_cache[key]
+        nodes, node_step, w_first = self._sweep_nodes(response, weights, orders, key, w_lo, w_hi,
+                                                      pattern)
 
         def amplitude_at(times):
             speeds = history.speed(times)
@@ -1077,9 +1096,9 @@ class Simulator:
         if comb is not None:
             theta = lines.comb_step * phi
             return lines.grid.synthesise(
-                lines.amplitude_at, lambda a, b: comb_phasors(comb, theta[a:b])
-            )
-        return lines.grid.synthesise(lines.amplitude_at, order_phasors(orders[keep], phi))
+                lines.amplitude_at, lambda a, b, out: comb_phasors(comb, theta[a:b], out))
+        return lines.grid.synthesise(
+            lines.amplitude_at, lambda a, b, out: order_phasors(orders[keep], phi[a:b], out))
 
     def accelerations(self, case: Case) -> tuple[np.ndarray, dict]:
         """Signals (n_ch, n_samples) float32 in the case's units, and metadata.
@@ -1389,7 +1408,8 @@ def _order_nodes(responses, orders):
 
 def _sweep_envelope(node_set, loads, orders, history):
     """``amplitude_at(times) -> (m, ch, lines)``: steady state plus sweep term of each line, cubic
-    between the speed nodes ``node_set`` of :func:`_speed_nodes`, times the line loads."""
+    between the speed nodes ``node_set`` (:meth:`SpeedLattice.nodes
+    <cbmsynth.signals.speed_lattice.SpeedLattice.nodes>`), times the line loads."""
     nodes, step, w_first = node_set
     nodes = nodes * loads[:, None]
     line_rate = 1j * orders[None, :, None]
@@ -1408,27 +1428,6 @@ def _quasi_static_bound(poles, orders, w_lo, w_hi, rate) -> float:
     gap = np.clip(poles.imag[None, :], lo, hi) - poles.imag[None, :]
     d2 = poles.real[None, :] ** 2 + gap**2
     return float((orders * abs(rate) / d2.min(axis=1)).max()) if orders.size else 0.0
-
-
-def _speed_nodes(at, w_lo, w_hi):
-    """The steady-state response and the sweep term of each line, ``at(speeds) -> (n_speeds, 2,
-    lines, ch)``, on a uniform grid of input speeds covering [w_lo, w_hi] (one node beyond each end
-    for the cubic), refined until the cubic between nodes is within ``NODE_TOLERANCE`` of the exact
-    values at every mid-node. Returns the nodes (n_nodes, 2, lines, ch), the step and the first
-    node's speed (rad/s)."""
-    span = max(w_hi - w_lo, 1e-9 * w_hi)
-    step = 5e-4 * 0.5 * (w_lo + w_hi)  # 1/40 of a 2 % half-power bandwidth
-
-    for _ in range(12):
-        n_nodes = int(np.ceil(span / step)) + 4
-        grid = w_lo - step + step * np.arange(n_nodes)
-        nodes, exact = at(grid), at(grid[1:-2] + 0.5 * step)
-        approx = interpolate_nodes(nodes, np.arange(1, n_nodes - 2) + 0.5)
-        scale = np.abs(nodes).max(axis=0, keepdims=True)
-        if np.all(np.abs(approx - exact) <= NODE_TOLERANCE * scale):
-            return nodes, step, grid[0]
-        step *= 0.5
-    raise ArithmeticError("the response could not be interpolated between speed nodes")
 
 
 class _CoarseGrid:
@@ -1473,29 +1472,38 @@ class _CoarseGrid:
 
     def synthesise(self, amplitude_at, phasors) -> np.ndarray:
         """``Re sum_l A_l(t) E_l(t)`` (ch, n) with ``A = amplitude_at(times)`` (m, ch, lines) and
-        ``E = phasors`` (lines, n), or ``phasors(start, stop) -> (lines, stop - start)`` to build them
-        a slice at a time (bounded memory for many lines)."""
+        the phasors ``E`` written a slice at a time (bounded memory for many lines) by
+        ``phasors(start, stop, out)`` into ``out`` (2, lines, stop - start): real and imaginary
+        parts, single precision.
+
+        The sum is one single-precision matrix product per coarse block (its round-off, ~4e-7 of
+        the largest line, is -128 dB: below the float32 record's own resolution of its peak
+        after a few lines' sum)."""
         block, amp = self.coarse(amplitude_at)
         n = self.n
         m = amp.shape[0] - 1
-        n_lines = amp.shape[2]
+        n_ch, n_lines = amp.shape[1], amp.shape[2]
+        # per block, x = Re(a0 E) + frac Re(da E) = r[:ch] + frac r[ch:] with r = [Re E; Im E]^T w,
+        # w = [[Re a0, Re da], [-Im a0, -Im da]] (2 lines, 2 ch): one matrix product per block,
+        # time-major so that the phasors are read in place
+        w = np.empty((m, 2 * n_lines, 2 * n_ch), np.float32)
+        a0, da = amp[:-1].transpose(0, 2, 1), (amp[1:] - amp[:-1]).transpose(0, 2, 1)
+        w[:, :n_lines, :n_ch], w[:, n_lines:, :n_ch] = a0.real, -a0.imag
+        w[:, :n_lines, n_ch:], w[:, n_lines:, n_ch:] = da.real, -da.imag
         # whole coarse blocks per slice, ~2**22 phasors at a time
         per = max(1, (1 << 22) // max(1, n_lines * block))
-        out = np.empty((amp.shape[1], m * block))
-        frac = np.arange(block) / block
+        out = np.empty((m * block, n_ch))
+        frac = (np.arange(block) / block)[:, None]
         for b0 in range(0, m, per):
             b1 = min(m, b0 + per)
             start, stop = b0 * block, min(n, b1 * block)
-            e = np.zeros((n_lines, (b1 - b0) * block), complex)
-            e[:, : stop - start] = (
-                phasors(start, stop) if callable(phasors) else phasors[:, start:stop]
-            )
-            e = e.reshape(n_lines, b1 - b0, block).transpose(1, 0, 2)
-            er, ei = np.ascontiguousarray(e.real), np.ascontiguousarray(e.imag)
-            a0, da = amp[b0:b1], amp[b0 + 1 : b1 + 1] - amp[b0:b1]
-            x = (a0.real @ er - a0.imag @ ei) + frac * (da.real @ er - da.imag @ ei)
-            out[:, start : start + (b1 - b0) * block] = x.transpose(1, 0, 2).reshape(x.shape[1], -1)
-        return out[:, :n]
+            basis = np.zeros((2, n_lines, (b1 - b0) * block), np.float32)
+            phasors(start, stop, basis[:, :, : stop - start])
+            basis = basis.reshape(2 * n_lines, b1 - b0, block).transpose(1, 2, 0)
+            r = basis @ w[b0:b1]  # (blocks, block, 2 ch)
+            out[start:stop] = (r[:, :, :n_ch] + frac * r[:, :, n_ch:]).reshape(-1, n_ch)[
+                : stop - start]
+        return np.ascontiguousarray(out[:n].T)
 
 
 def simulate_many(model: Model, cases, channels=None) -> xr.Dataset:

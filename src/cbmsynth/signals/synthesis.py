@@ -107,11 +107,11 @@ def channel_noise(seed: int, n_channels: int, n_samples: int, rms) -> np.ndarray
     return out
 
 
-def order_phasors(orders, angle) -> np.ndarray:
-    """``exp(i rho_k phi(t))`` (n_lines, n) for orders ``rho`` (n_lines,) of an angle ``phi`` (n,)
-    rad. Orders that are integer multiples of the smallest one (mesh harmonics) come as powers of one
-    exponential: n complex multiplications per line instead of n exponentials (round-off grows
-    like k eps, ~1e-15).
+def order_phasors(orders, angle, out=None) -> np.ndarray:
+    """``exp(i rho_k phi(t))`` for orders ``rho`` (n_lines,) of an angle ``phi`` (n,) rad, as its
+    real and imaginary parts (2, n_lines, n). Orders that are integer multiples of the smallest one
+    (mesh harmonics) come as powers of one exponential: n complex multiplications per line instead
+    of n exponentials (round-off grows like k eps, ~1e-15).
 
     Parameters
     ----------
@@ -119,15 +119,17 @@ def order_phasors(orders, angle) -> np.ndarray:
         Line orders ``rho`` of the angle.
     angle : array_like, shape (n,)
         The angle ``phi`` at each sample, rad.
+    out : ndarray, shape (2, n_lines, n), optional
+        Where to write them (any float dtype, e.g. float32 for a single-precision product).
 
     Returns
     -------
-    ndarray of complex, shape (n_lines, n)
-        The phasors.
+    ndarray, shape (2, n_lines, n)
+        The phasors' real and imaginary parts (``out`` if given).
     """
     rho = np.asarray(orders, float)
     phi = np.asarray(angle, float)
-    out = np.empty((rho.size, phi.size), complex)
+    out = np.empty((2, rho.size, phi.size)) if out is None else out
     if rho.size == 0:
         return out
     base = rho.min()
@@ -139,10 +141,11 @@ def order_phasors(orders, angle) -> np.ndarray:
         for m in range(2, int(np.rint(mult).max()) + 1):
             powers[m] = powers[m - 1] * e1
         for k, m in enumerate(np.rint(mult).astype(int)):
-            out[k] = powers[m]
+            out[0, k], out[1, k] = powers[m].real, powers[m].imag
     else:
         for k, r in enumerate(rho):
-            out[k] = np.exp(1j * r * phi)
+            e = np.exp(1j * r * phi)
+            out[0, k], out[1, k] = e.real, e.imag
     return out
 
 
@@ -187,10 +190,11 @@ def _chirp_z(n_in: int, n_out: int, step_rad: float):
     return CZT(n_in, m=n_out, w=np.exp(1j * step_rad), a=1.0)
 
 
-def comb_phasors(index, angle):
-    """``exp(i q_l angle)`` (n_lines, n) for integer comb multiples ``q`` (n_lines,) of a per-sample
-    ``angle`` (n,) rad, by multiplying up from the smallest ``q`` with one cached exponential per
-    distinct gap between consecutive sorted ``q`` (round-off grows like sqrt(lines) eps).
+def comb_phasors(index, angle, out=None) -> np.ndarray:
+    """``exp(i q_l angle)`` for integer comb multiples ``q`` (n_lines,) of a per-sample ``angle``
+    (n,) rad, as real and imaginary parts (2, n_lines, n), by multiplying up from the smallest
+    ``q`` with one cached exponential per distinct gap between consecutive sorted ``q`` (round-off
+    grows like sqrt(lines) eps).
 
     Parameters
     ----------
@@ -198,25 +202,27 @@ def comb_phasors(index, angle):
         Comb multiples ``q``.
     angle : array_like, shape (n,)
         Comb angle at each sample, rad.
+    out : ndarray, shape (2, n_lines, n), optional
+        Where to write them (any float dtype).
 
     Returns
     -------
-    ndarray of complex, shape (n_lines, n)
-        The phasors, in the order of ``index``.
+    ndarray, shape (2, n_lines, n)
+        The phasors' real and imaginary parts, in the order of ``index`` (``out`` if given).
     """
     q = np.asarray(index, np.intp)
     phi = np.asarray(angle, float)
-    out = np.empty((q.size, phi.size), complex)
+    out = np.empty((2, q.size, phi.size)) if out is None else out
     if q.size == 0:
         return out
     order = np.argsort(q, kind="stable")
     gaps: dict[int, np.ndarray] = {}
     cur = np.exp(1j * q[order[0]] * phi)
-    out[order[0]] = cur
+    out[0, order[0]], out[1, order[0]] = cur.real, cur.imag
     for prev, i in zip(order[:-1], order[1:], strict=True):
         g = int(q[i] - q[prev])
         if g not in gaps:
             gaps[g] = np.exp(1j * g * phi)
         cur = cur * gaps[g]
-        out[i] = cur
+        out[0, i], out[1, i] = cur.real, cur.imag
     return out

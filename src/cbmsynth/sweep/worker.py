@@ -255,22 +255,21 @@ def simulate_rows(plan: SweepPlan, rows: list[dict]):
                 references[cid] = reference(sim, case)
             times = None
             constant = case.profile.constant_speed and case.profile.constant_torque
-            if case.unit is not None or sim.planetary:
-                # the healthy twin, synthesised: a unit's, or any with the planetary stage's
-                # thousands of carrier-order lines (where the closed forms are the slower route)
+            if constant and (case.unit is not None or sim.planetary):
+                # the healthy twin, synthesised once per condition: a unit's, or any with the
+                # planetary stage's thousands of carrier-order lines (where the closed forms are
+                # the slower route)
                 key = (cid, case.unit, *y.shape[-2:])
-                fe2_ref = fe2_refs.get(key) if constant else None
-                if fe2_ref is None:
-                    fe2_ref = twin_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
-                    if constant:
-                        fe2_refs[key] = fe2_ref
+                if key not in fe2_refs:
+                    fe2_refs[key] = twin_fe2_reference(sim, case, setup, pulses, *y.shape[-2:])
+                fe2_ref = fe2_refs[key]
             elif constant:
                 key = (cid, *y.shape[-2:])
                 if key not in fe2_refs:
                     fe2_refs[key] = steady_fe2_reference(references[cid], case, setup,
                                                          *y.shape[-2:])
                 fe2_ref = fe2_refs[key]
-            else:  # its own healthy twin: the same speed history
+            else:  # its own healthy twin (the same speed history), from the lines' envelopes
                 # one angle-to-time inversion for the twin's envelopes and the regime
                 times = revolution_grid(x.shape[-1], fs, setup, pulses, y.shape[-2],
                                         ENVELOPE_POINTS_PER_REV)
