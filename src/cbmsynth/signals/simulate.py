@@ -728,12 +728,15 @@ class Simulator:
         """The planetary stage's lines (the last case's kept), or None without planetary loads."""
         if not self.planetary:
             return None
+        # the stage's lines do not depend on the bevel pair's wear or on a local fault: a case,
+        # its healthy twin and their other parts share them
+        key = case.healthy()
         last = self._last_planetary
-        if last is not None and last[0] == case:
+        if last is not None and last[0] == key:
             return last[1]
         self.check(case)
         lines = self._planetary_lines(case)
-        self._last_planetary = (case, lines)
+        self._last_planetary = (key, lines)
         return lines
 
     def _planetary_rows(self, case: Case, dyn=None, keep=None) -> np.ndarray:
@@ -1438,6 +1441,7 @@ class _CoarseGrid:
 
     def __init__(self, history, fs: float, n: int, block: int = 64):
         self.history, self.fs, self.n, self.block = history, fs, n, block
+        self._coarse: dict = {}  # amplitude_at -> (block, amplitudes)
         t = self._times(block)
         w = history.speed(t)
         # speed between grid points: within the grid's range up to the curvature over a block
@@ -1451,13 +1455,18 @@ class _CoarseGrid:
         return np.arange(m) * (block / self.fs)
 
     def coarse(self, amplitude_at) -> tuple[int, np.ndarray]:
-        """The block ``D`` and the amplitudes (m, ch, lines) on the grid of every ``D`` samples."""
+        """The block ``D`` and the amplitudes (m, ch, lines) on the grid of every ``D`` samples
+        (kept per ``amplitude_at``: a record's synthesis and its envelope ask for the same)."""
+        kept = self._coarse.get(amplitude_at)
+        if kept is not None:
+            return kept
         block = self.block
         while True:
             amp = amplitude_at(self._times(block))
             scale = np.abs(amp).max(axis=0, keepdims=True)
             second = np.abs(np.diff(amp, 2, axis=0)).max(axis=0, keepdims=True) / 8
             if block == 1 or np.all(second <= TIME_TOLERANCE * scale[0]):
+                self._coarse[amplitude_at] = (block, amp)
                 return block, amp
             block //= 2
 
