@@ -66,8 +66,10 @@ from zarr.storage import FsspecStore, LocalStore
 #: 6: the TSA indicators average with a taper and stop at the record's Nyquist order (same
 #: signals, other indicator values: a catalog of 5 cannot be resumed by this version); 7: the
 #: other meshes' near-synchronous lines are fitted and removed before the average (other values
-#: of the TSA indicators again)
-FORMAT_VERSION = 7
+#: of the TSA indicators again); 8: a varying record's lines on a shared lattice of speed nodes,
+#: summed in single precision, and its FE2 oracle from every line's envelope (other signal bits
+#: at ~5e-7 of the lines, other fe2_oracle values with the planetary stage or a unit)
+FORMAT_VERSION = 8
 # The layout: every path a catalog holds is named here (catalog-relative, "/"-separated).
 MANIFEST = "manifest.json"
 SIGNALS_GROUP = "signals.zarr"

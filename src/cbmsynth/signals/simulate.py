@@ -108,6 +108,10 @@ PATTERN_TORQUE_NM = 100.0
 #: the same for the amplitudes' linear interpolation in time between coarse-grid points (smooth
 #: errors at the grid rate: sidebands 1e-4 below a line at most)
 TIME_TOLERANCE = 1e-4
+#: at constant speed a comb of at most this many lines is summed directly on its (cached) phasors,
+#: a longer one by the chirp-z transform (whose cost, ~2 ms a record at 25.6 kHz, does not grow
+#: with the lines; 26 planetary lines directly: 0.4 ms with the phasors cached, ~2 ms without)
+DIRECT_SUM_MAX_LINES = 32
 #: a unit's modes above this multiple of the sampling rate (six times Nyquist) enter its response
 #: as residual flexibility: within 1.5e-5 of the full model's response for oh58c at 25.6 kHz (2 x fs:
 #: 1.3e-4), 1.5 x faster than all 189 modes
@@ -1090,7 +1094,7 @@ class Simulator:
         (chirp-z at constant speed), or line by line."""
         orders, keep, history = lines.orders, lines.keep, lines.history
         comb = None if lines.comb_step is None else np.rint(orders[keep] / lines.comb_step)
-        if lines.steady is not None and comb is not None:
+        if lines.steady is not None and comb is not None and comb.size > DIRECT_SUM_MAX_LINES:
             return comb_sum(lines.steady, comb, lines.comb_step * history.w0 / fs, n)
         if lines.steady is not None:
             freqs = orders[keep] * history.w0 / (2 * np.pi)
