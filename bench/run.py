@@ -33,7 +33,8 @@ import sweeps  # noqa: E402
 
 TARGETS = {
     "generate": 200.0,
-    "generate_random_speed": 100.0,
+    "generate_random_speed": 200.0,  # issue 10: >= 200 cases/s/core ...
+    "random_over_fixed": 1.5,  # ... and within 1.5x of the fixed-speed figure
     "sweep_over_floor": 2.0,
     "scaling": 1.7,
     "memory": 1.1,
@@ -99,8 +100,10 @@ def table(res: dict) -> list[tuple]:
                 f"{r['cases_per_s_per_core']:.1f} cases/s/core",
                 f"generate {g['cases_per_s_per_core']:.1f}",
                 f"x{1 / r['ratio_to_generate']:.2f}",
-                f">= {TARGETS['generate_random_speed']:g}",
-                ok(r["cases_per_s_per_core"] >= TARGETS["generate_random_speed"]),
+                f">= {TARGETS['generate_random_speed']:g}, "
+                f"x >= {1 / TARGETS['random_over_fixed']:.2f}",
+                ok(r["cases_per_s_per_core"] >= TARGETS["generate_random_speed"]
+                   and r["ratio_to_generate"] <= TARGETS["random_over_fixed"]),
             )
         )
         if "generate_units" in res:

@@ -200,8 +200,30 @@ def _preflight(config, table: CaseTable, spec: SweepSpec) -> tuple[tuple[str, ..
 
 def sweep_plan(spec: SweepSpec, config, url: str, channels: tuple[str, ...], n_cases: int,
                batch_size: int, n_lines: int) -> SweepPlan:
-    """The :class:`SweepPlan` every task of a sweep gets (``channels`` and ``n_lines`` from the
-    pre-flight)."""
+    """The :class:`SweepPlan` every task of a sweep gets.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep's spec.
+    config : TransmissionConfig
+        Its transmission configuration.
+    url : str
+        The catalog's absolute path or fsspec URL, as the workers see it.
+    channels : tuple of str
+        The recorded channels (from the pre-flight).
+    n_cases : int
+        Cases of the sweep.
+    batch_size : int
+        Cases per batch.
+    n_lines : int
+        Excitation lines of a reference signature (from the pre-flight).
+
+    Returns
+    -------
+    SweepPlan
+        The plan.
+    """
     return SweepPlan(
         url,
         config.model_dump_json(),
