@@ -414,13 +414,12 @@ def test_healthy_fm4_with_the_planetary_source_reads_gaussian(full_sim):
     and removed) stays below 4 on every channel and record, each channel's mean within 0.4 of 3.
     At constant speed on B, C and the casing it is the Gaussian value: every record within the
     range of 20,000 Gaussian TSAs put through the same gear-side processing (removing only the
-    lines' nearest orders left their leakage: single records 1.97-3.88). Channel A is left out of
-    that check: the planetary harmonics at 0.44-0.49 fs that it hears most pass the resampler's
-    transition band imperfectly (10 mg in the noise-free gear-side difference signal at 6,000 rpm;
-    0.007 mg when the same band is recorded at 51.2 kHz), and read 2.0-2.1 at 4,950 and 6,000 rpm."""
+    lines' nearest orders left their leakage: single records 1.97-3.88). Channel A too, now that
+    the TSA stops at the resampler's accurate band (0.41 fs): the planetary harmonics at
+    0.44-0.49 fs that A hears most passed its transition band imperfectly (10 mg in the noise-free
+    gear-side difference signal at 6,000 rpm), and read 2.0-2.1 at 4,950 and 6,000 rpm."""
     ring = np.array([c.name == "ring_gear" for c in full_sim.channels])
-    gaussian_gear = np.array([c.name not in ("ring_gear", "A_input_lateral")
-                              for c in full_sim.channels])
+    gaussian_gear = ~ring
     values, gear_values = [], []
     for profile, speeds in (({}, GRID_RPM[::3]), (JITTER, GRID_RPM[::36])):
         for k, speed in enumerate(speeds):

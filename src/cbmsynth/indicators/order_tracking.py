@@ -119,6 +119,9 @@ _L2, _BETA2 = 7, 13.0  # stage 2: 2 * 7 taps at 2 fs
 _DEGREE = 9  # Farrow polynomial degree of the stage-2 weights
 _T2 = 2 * _L2
 
+#: the resampler's accurate band, a fraction of fs: every component below it is reproduced to
+#: <= 1e-5 (module docstring); above it, up to fs/2, its transition band attenuates progressively
+PASSBAND = 0.41
 #: samples at each end of a record where no evaluation time may lie: both stages' taps inside it
 #: (L1 + L2 // 2 = 27 needed, one spare)
 EDGE_SAMPLES = _L1 + _L2 // 2 + 1

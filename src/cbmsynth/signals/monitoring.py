@@ -17,7 +17,7 @@ from ..indicators.indicator_set import (
     record_regime,
     revolution_grid,
 )
-from ..indicators.order_tracking import pulse_times
+from ..indicators.order_tracking import PASSBAND, pulse_times
 from ..model.build import Model
 from ..solve.kinematics import kinematics
 from .synthesis import STANDARD_GRAVITY
@@ -75,7 +75,10 @@ def gear_setup(model: Model, speed_rpm: float, fs_hz: float, mesh: str | None = 
     if n_harm < 1:
         raise InputError("fs_hz", "too low to see the mesh frequency", fs_hz)
     shaft_hz = kin.shaft_speeds_hz[shaft]
-    max_order = 0.5 * fs_hz / shaft_hz  # the record's Nyquist frequency, in shaft orders
+    # the top of the resampler's accurate band, in shaft orders: above it, up to fs/2, lines are
+    # attenuated by an amount that depends on the frequency (the transition band), so they pass
+    # into the TSA by amounts no order mask can predict
+    max_order = PASSBAND * fs_hz / shaft_hz
     others = tuple(
         float(h * f / shaft_hz)
         for other, f in kin.mesh_frequencies_hz.items() if other != name and f > 0
