@@ -415,9 +415,10 @@ def test_healthy_fm4_with_the_planetary_source_reads_gaussian(full_sim):
     At constant speed on B, C and the casing it is the Gaussian value: every record within the
     range of 20,000 Gaussian TSAs put through the same gear-side processing (removing only the
     lines' nearest orders left their leakage: single records 1.97-3.88). Channel A too, now that
-    the TSA stops at the resampler's accurate band (0.41 fs): the planetary harmonics at
-    0.44-0.49 fs that A hears most passed its transition band imperfectly (10 mg in the noise-free
-    gear-side difference signal at 6,000 rpm), and read 2.0-2.1 at 4,950 and 6,000 rpm."""
+    the gear-side TSA stops at the resampler's accurate band (0.41 fs): the planetary harmonics
+    at 0.44-0.49 fs that A hears most passed its transition band imperfectly (10 mg in the
+    noise-free gear-side difference signal at 6,000 rpm), and read 2.0-2.1 at 4,950 and
+    6,000 rpm."""
     ring = np.array([c.name == "ring_gear" for c in full_sim.channels])
     gaussian_gear = ~ring
     values, gear_values = [], []
@@ -457,9 +458,10 @@ def test_healthy_fm4_with_the_planetary_source_reads_gaussian(full_sim):
 def test_the_other_meshes_near_synchronous_orders_follow_the_tooth_counts(model4):
     """The planetary mesh is 99 x 27/126 = 21.214 orders of shaft B (the sun's) and 99 x 27/126 x
     19/71 = 5.677 of the pinion's: within the tapered 1 s average's main lobe (4/R orders) of an
-    integer order fall harmonics 4, 5, 9, 10, 14, 18, 19 of B below its Nyquist order, 474 at
-    6,060 rpm (14 exactly, 297), and harmonic 3 of the pinion (17.03); a longer average keeps
-    only the exact one."""
+    integer order fall harmonics 4, 5, 9, 10, 14, 18 of B below its top order (the resampler's
+    accurate band, 0.41 fs: 388 at 6,060 rpm; harmonic 19, 403, lies above it) (14 exactly, 297),
+    and harmonic 3 of the pinion (17.03) below its Nyquist order; a longer average keeps only the
+    exact one."""
     pinion = gear_setup(model4, 6060.0, FS)
     gear = gear_setup(model4, 6060.0, FS, side="gear")
 
@@ -467,7 +469,8 @@ def test_the_other_meshes_near_synchronous_orders_follow_the_tooth_counts(model4
         return np.rint(near_synchronous_orders(setup, n_revs)).astype(int).tolist()
 
     assert bins(pinion, 88) == [17]
-    assert bins(gear, 23) == [85, 106, 191, 212, 297, 382, 403]
+    assert bins(gear, 23) == [85, 106, 191, 212, 297, 382]
+    assert 382 < gear.max_order < 403 and np.isclose(gear.max_order * gear.shaft_hz, 0.41 * FS)
     assert bins(gear, 230) == [297]
     # the exact orders, as the kinematics give them: 3 x 99 x 27/126 x 19/71 and 5 x 99 x 27/126
     assert np.isclose(near_synchronous_orders(pinion, 88)[0], 3 * 99 * 27 / 126 * 19 / 71)

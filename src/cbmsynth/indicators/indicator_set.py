@@ -69,8 +69,9 @@ class GearSetup:
     pulses_per_rev : int
         Tachometer pulses per tachometer-shaft revolution.
     max_order : float or None
-        The top of the resampler's accurate band (``PASSBAND fs``) in orders of the monitored
-        shaft: the TSA indicators use its orders up to this one. None: every order of the TSA.
+        The TSA indicators' top order of the monitored shaft (the record's Nyquist frequency on
+        the pinion side, the resampler's accurate band ``PASSBAND fs`` on the gear side:
+        :func:`~cbmsynth.signals.monitoring.gear_setup`). None: every order of the TSA.
     other_orders : tuple of float
         Orders of the monitored shaft at which the other meshes' harmonics fall (below
         ``max_order``): those within the tapered average's main lobe of an integer order pass
@@ -83,7 +84,7 @@ class GearSetup:
     n_teeth: int  # teeth of the gear on that shaft
     tach_ratio: float = 1.0  # revolutions of the monitored shaft per tachometer-shaft revolution
     pulses_per_rev: int = 1  # tachometer pulses per tachometer-shaft revolution
-    max_order: float | None = None  # the resampler's accurate band, orders of the shaft
+    max_order: float | None = None  # the TSA indicators' top order of the shaft
     other_orders: tuple = ()  # orders of the other meshes' harmonics
 
 
@@ -591,14 +592,12 @@ def gear_set_tsa(avg, setup: GearSetup, n_revs: int | None = None) -> dict[str, 
     residual signal. (NB4, the same of the mesh envelope, is left out: on one record of a healthy
     gear its envelope is nearly constant, and its kurtosis read 2.2-5.5 across healthy oh58c units.)
 
-    The TSA is first limited to the orders up to ``setup.max_order``, the top of the resampler's
-    accurate band (:data:`~cbmsynth.indicators.order_tracking.PASSBAND` fs): above it the
-    resampler's transition band attenuates lines by an amount that depends on their frequency,
-    and the TSA's top bins (its points per revolution are rounded up, :func:`points_per_rev`)
-    hold its images of the lines just below fs/2. Limited to the record's Nyquist frequency, a
-    line 3 Hz below fs/2 left 6.5 mg, 1.4x the averaged noise, in the difference signal of a
-    healthy record at 4,950 rpm (FM4 2.2), and the planetary harmonics at 0.44-0.49 fs put the
-    gear-side FM4 of channel A at 2.0-2.1 at 4,950 and 6,000 rpm (3.0 with the passband).
+    The TSA is first limited to the orders up to ``setup.max_order`` (at most the record's Nyquist
+    frequency): the TSA's points per revolution are rounded up (:func:`points_per_rev`), so its
+    top bins lie above it, where the record holds nothing but the resampler's images of the lines
+    just below fs/2 (a line 3 Hz below fs/2 left 6.5 mg there, 1.4x the averaged noise, in the
+    difference signal of a healthy record at 4,950 rpm: FM4 2.2). On the gear side it stops at
+    the resampler's accurate band (:func:`~cbmsynth.signals.monitoring.gear_setup`).
 
     With ``n_revs`` (the revolutions averaged) the other meshes' near-synchronous orders
     (:func:`near_synchronous_orders`) are removed from the TSA first.

@@ -75,10 +75,14 @@ def gear_setup(model: Model, speed_rpm: float, fs_hz: float, mesh: str | None = 
     if n_harm < 1:
         raise InputError("fs_hz", "too low to see the mesh frequency", fs_hz)
     shaft_hz = kin.shaft_speeds_hz[shaft]
-    # the top of the resampler's accurate band, in shaft orders: above it, up to fs/2, lines are
-    # attenuated by an amount that depends on the frequency (the transition band), so they pass
-    # into the TSA by amounts no order mask can predict
-    max_order = PASSBAND * fs_hz / shaft_hz
+    # The TSA's top order. The pinion's: the record's Nyquist frequency (a crack's impulse at A
+    # excites modes at 0.41-0.5 fs: FM4 of a 2 mm pinion crack 10.0 there, 5.7 without that band).
+    # The gear's: the top of the resampler's accurate band, PASSBAND fs. Its 1 s TSA averages
+    # only ~23 revolutions (the pinion's ~88), too few to suppress the planetary harmonics that
+    # the transition band (0.41-0.5 fs) attenuates by a frequency-dependent amount and images
+    # (healthy gear-side FM4 of A 2.0-2.1 at 4,950 and 6,000 rpm; 3.0 within the band, where a
+    # 3 mm gear crack still reads 7.9, 12.2 with the full band).
+    max_order = (0.5 if side == "pinion" else PASSBAND) * fs_hz / shaft_hz
     others = tuple(
         float(h * f / shaft_hz)
         for other, f in kin.mesh_frequencies_hz.items() if other != name and f > 0
