@@ -208,6 +208,9 @@ def bench_generate(
         dt, ok = _run_task_compute(plan, rows)
         r_rate.append(len(rows) / dt)
         r_ok.append(ok)
+    # after the rounds: the naive baseline empties the worker's caches (its simulators, their
+    # speed lattices), which a sweep's worker keeps for all its tasks
+    for _ in range(rounds):
         n_per_case.append(_naive_rows(grid_plan, naive_rows, caches) / len(naive_rows))
     g, rr = median(g_rate), median(r_rate)
     sig = grid_plan.signal
