@@ -458,7 +458,7 @@ def fe2_reference_from_lines(orders, amplitudes, n_revs: int, points_per_rev: in
                         setup.n_harmonics, n_revs, points_per_rev)
 
 
-def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
+def fe2_set_angle(y, reference: FE2Reference, spectrum=None) -> dict[str, np.ndarray]:
     """FE2 band maxima at each mesh harmonic (``fe2_h<k>``) and their maximum (``fe2_max``) of an
     angle-domain record (..., R', P) with R' >= the reference's R (its first R revolutions are used).
 
@@ -472,6 +472,10 @@ def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
         Record at uniform angle of the monitored shaft.
     reference : FE2Reference
         The healthy reference.
+    spectrum : ndarray, shape (..., R P // 2 + 1), optional
+        The amplitude order spectrum of ``y``'s first R revolutions
+        (:func:`~cbmsynth.indicators.order_tracking.order_spectrum`), if the caller has it (two
+        references of the same record share it).
 
     Returns
     -------
@@ -489,7 +493,7 @@ def fe2_set_angle(y, reference: FE2Reference) -> dict[str, np.ndarray]:
             f"holds {y.shape[-2]} revolutions of {y.shape[-1]} points; the FE2 reference needs "
             f"{reference.n_revs} of {reference.points_per_rev}",
         )
-    _, amp = order_spectrum(y[..., : reference.n_revs, :])
+    amp = order_spectrum(y[..., : reference.n_revs, :])[1] if spectrum is None else spectrum
     per_bin = fe2_spectrum(amp[..., reference.bins], reference.amplitude, floor=reference.floor)
     out = {}
     for k in range(reference.n_bands):
@@ -704,10 +708,17 @@ def angle_indicators(x, y, setup: GearSetup, reference: FE2Reference | None = No
     """
     x = np.asarray(x, float)
     out = statistics_set(x)
-    out["fe2_oracle_max"] = (fe2_set_angle(y, oracle)["fe2_max"] if oracle is not None
+    spectra: dict[int, np.ndarray] = {}  # by revolutions: the reference and the oracle share one
+
+    def fe2(ref):
+        if ref.n_revs not in spectra and ref.n_revs <= y.shape[-2]:
+            spectra[ref.n_revs] = order_spectrum(y[..., : ref.n_revs, :])[1]
+        return fe2_set_angle(y, ref, spectra.get(ref.n_revs))
+
+    out["fe2_oracle_max"] = (fe2(oracle)["fe2_max"] if oracle is not None
                              else np.full(x.shape[:-1], np.nan))
     if reference is not None:
-        out.update(fe2_set_angle(y, reference))
+        out.update(fe2(reference))
     else:
         nan = np.full(x.shape[:-1], np.nan)
         out.update(
