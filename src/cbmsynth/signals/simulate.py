@@ -103,11 +103,12 @@ from .unit import (
 #: :func:`~cbmsynth.solve.response.quasi_static_error`); the neglected second-order term is then
 #: ~1 % at most
 QUASI_STATIC_LIMIT = 0.1
+#: relative accuracy of the line amplitudes' linear interpolation in time between coarse-grid
+#: points (checked on every record), of each line's largest amplitude: smooth errors at the grid
+#: rate, sidebands 1e-4 below a line at most (between speed nodes: ``speed_lattice.NODE_TOLERANCE``)
+TIME_TOLERANCE = 1e-4
 #: input torque (N m) of the planetary loads' pattern (any: the loads scale with the torque)
 PATTERN_TORQUE_NM = 100.0
-#: the same for the amplitudes' linear interpolation in time between coarse-grid points (smooth
-#: errors at the grid rate: sidebands 1e-4 below a line at most)
-TIME_TOLERANCE = 1e-4
 #: at constant speed a comb of at most this many lines is summed directly on its (cached) phasors,
 #: a longer one by the chirp-z transform (whose cost, ~2 ms a record at 25.6 kHz, does not grow
 #: with the lines; 26 planetary lines directly: 0.4 ms with the phasors cached, ~2 ms without)
@@ -836,8 +837,7 @@ class Simulator:
                 out[:, i, np.searchsorted(q, m)] += lines * self.casing.ring_accelerance(f_m)[..., k]
             return out
 
-        # the response on speed nodes over the record's span, cubic between them (shared by a case
-        # and its healthy twin and baseline: same unit, torque and span)
+        # the response on speed nodes over the record's span, cubic between them
         key = ("planetary", dyn.unit.unit_id, fs, tuple(orders_h))
         steady_rows = self._planetary_rows(case, dyn, keep_h) if history.constant else None
         # the loads are the mean mesh load times a pattern the stage fixes (the meshes' phasing
