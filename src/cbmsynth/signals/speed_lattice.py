@@ -3,7 +3,8 @@
 A record at a varying speed needs each line's steady state and sweep term at every speed it passes
 through, cubic between speed nodes (:func:`~cbmsynth.numerics.interpolate_nodes`). Nodes placed on
 each record's own span are computed anew for every record; in a sweep where every case has its own
-speed, and its FE2 baseline its own fluctuation, that was a third of a record's time. Here the nodes
+speed, and its FE2 baseline its own fluctuation, that cost oh58c's planetary lines 9 ms of a
+~25 ms record (0.9 ms on a warm lattice; 3 shaft channels). Here the nodes
 sit on a lattice that does not depend on the record: speed ``k h``, ``h = LATTICE_STEP 2^e`` with
 ``2^e <= w_lo < 2^(e+1)`` (so ``h / w`` is 2.5e-4 to 5e-4: as fine as the 5e-4 of a span's own grid,
 1/40 of a 2 % half-power bandwidth), and any record whose span lies on them reuses them.
